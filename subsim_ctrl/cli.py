@@ -1,0 +1,88 @@
+"""The ``subsim`` command line: the composition root of the workbench.
+
+Degrees and knots at this edge only; SI inside. Workbench errors are printed
+as one clear message and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .boats.loader import list_boats, load_boat
+from .boats.records import KNOT
+from .boats.summary import details, one_line
+from .errors import WorkbenchError
+from .model import build_model
+
+
+def _cmd_boats(args) -> int:
+    for name in list_boats():
+        print(one_line(load_boat(name)))
+    return 0
+
+
+def _cmd_show(args) -> int:
+    print(details(load_boat(args.boat)))
+    return 0
+
+
+def _cmd_openloop(args) -> int:
+    from .openloop import OpenLoopRun, run_open_loop, summary_table
+
+    boat = load_boat(args.boat)
+    run = OpenLoopRun(speed=args.speed_kn * KNOT, depth=args.depth, duration=args.duration,
+                      dt=args.dt, delta_s=math.radians(args.delta_s_deg),
+                      delta_r=math.radians(args.delta_r_deg), step_at=args.at)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    traj = run_open_loop(build_model(boat), run)
+    table = summary_table(traj)
+    head = (f"open-loop run: {boat.name}, {args.speed_kn:g} kn at {args.depth:g} m for {args.duration:g} s; "
+            f"delta_s {args.delta_s_deg:g} deg, delta_r {args.delta_r_deg:g} deg from t = {args.at:g} s")
+    out.write_text(head + "\n" + table + "\n")
+    print(head)
+    print(table)
+    print(f"\nsummary written to {out.resolve()}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("boats", help="one-line summary of every shipped boat")
+    p.set_defaults(func=_cmd_boats)
+
+    p = sub.add_parser("show", help="describe one boat file")
+    p.add_argument("boat", help="shipped boat name or path to a TOML file")
+    p.set_defaults(func=_cmd_show)
+
+    p = sub.add_parser("openloop", help="open-loop straight run with optional plane/rudder steps")
+    p.add_argument("--boat", default="generic")
+    p.add_argument("--speed-kn", type=float, default=8.0)
+    p.add_argument("--depth", type=float, default=50.0, help="m")
+    p.add_argument("--duration", type=float, default=300.0, help="s")
+    p.add_argument("--dt", type=float, default=0.1, help="s")
+    p.add_argument("--delta-s-deg", type=float, default=0.0)
+    p.add_argument("--delta-r-deg", type=float, default=0.0)
+    p.add_argument("--at", type=float, default=60.0, help="time of the steps [s]")
+    p.add_argument("--out", default="runs/openloop-summary.txt")
+    p.set_defaults(func=_cmd_openloop)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except WorkbenchError as exc:
+        print(f"subsim: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,105 @@
+"""The workbench's one exception family.
+
+Every error carries structured fields (path, key, value, residuals, time) so a
+caller can act on it programmatically, and a message a person can act on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+class WorkbenchError(Exception):
+    """Base class of every error raised by subsim-ctrl for bad input or failed runs."""
+
+
+class CoefficientFileError(WorkbenchError):
+    """A boat (coefficient) file is malformed.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    problems : list of CoefficientProblem
+        Every problem found (the loader reports all missing keys at once).
+    """
+
+    def __init__(self, path: str, problems: list["CoefficientProblem"]):
+        self.path = str(path)
+        self.problems = list(problems)
+        lines = [f"{self.path}: {len(self.problems)} problem(s) in the boat file"]
+        lines += [f"  - {p}" for p in self.problems]
+        super().__init__("\n".join(lines))
+
+
+@dataclass(frozen=True)
+class CoefficientProblem:
+    """One problem in a boat file: where it is (table and key) and what is wrong."""
+
+    table: str
+    key: str | None
+    message: str
+
+    def __str__(self) -> str:
+        where = f"[{self.table}]" + (f" {self.key}" if self.key else "")
+        return f"{where}: {self.message}"
+
+
+class ScenarioError(WorkbenchError):
+    """A scenario or command-line argument is invalid (names the argument or key)."""
+
+
+class TrimError(WorkbenchError):
+    """The trim solver found no equilibrium, or one outside the actuator limits.
+
+    Attributes
+    ----------
+    residuals : dict
+        Worst right-hand-side residuals by state-derivative name (SI units).
+    limits_exceeded : dict
+        Inputs that are past their limits, name -> value (SI).
+    """
+
+    def __init__(self, message: str, residuals: dict | None = None,
+                 limits_exceeded: dict | None = None, result=None):
+        self.residuals = dict(residuals or {})
+        self.limits_exceeded = dict(limits_exceeded or {})
+        self.result = result
+        super().__init__(message)
+
+
+@dataclass
+class NonFiniteInfo:
+    """Where and when a simulation went non-finite."""
+
+    time: float
+    signal: str
+    batch_index: int
+    state: dict = field(default_factory=dict)
+
+
+class SimulationError(WorkbenchError):
+    """A run went non-finite (or otherwise cannot continue).
+
+    Attributes
+    ----------
+    time : float
+        Simulation time [s] of the last finite state.
+    signal : str
+        The first non-finite signal, by name.
+    batch_index : int
+        Which member of the batch failed.
+    state : dict
+        The last finite state, name -> value (SI).
+    partial : object
+        Whatever was computed before the failure (not lost).
+    """
+
+    def __init__(self, message: str, time: float = float("nan"), signal: str = "",
+                 batch_index: int = 0, state: dict | None = None, partial=None):
+        self.time = time
+        self.signal = signal
+        self.batch_index = batch_index
+        self.state = dict(state or {})
+        self.partial = partial
+        super().__init__(message)

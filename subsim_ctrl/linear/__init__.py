@@ -1,0 +1,1 @@
+"""Trim, linearisation and stability analysis (the plant side's python-control users)."""

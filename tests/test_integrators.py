@@ -1,0 +1,91 @@
+"""RK4 against the solve_ivp reference, non-finite detection and the python-control wrapper."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import subsim_ctrl as sc
+from subsim_ctrl.integrators import simulate_reference, simulate_rk4
+from subsim_ctrl.layout import STATES
+
+KN = 1852 / 3600
+
+
+def manoeuvre(t, x):
+    """Rudder 10 deg and stern planes 3 deg from t = 0 (no discontinuity for the reference solver)."""
+    return np.array([math.radians(3), 0.0, math.radians(10), 8 * KN])
+
+
+@pytest.fixture(scope="module")
+def runs(generic_model):
+    x0 = generic_model.straight_state(8 * KN, 100.0)
+    rk = simulate_rk4(generic_model, x0, 120.0, 0.1, manoeuvre)
+    ref = simulate_reference(generic_model, x0, rk.t, manoeuvre)
+    return rk, ref
+
+
+def test_rk4_matches_solve_ivp_on_a_manoeuvre(runs):
+    rk, ref = runs
+    assert rk.x.shape == ref.x.shape == (1201, 12)
+    # The manoeuvre really manoeuvres (otherwise the comparison proves nothing).
+    assert abs(math.degrees(rk.state("psi")[-1])) > 45
+    assert abs(rk.state("z")[-1] - 100.0) > 1.0
+    err = np.abs(rk.x - ref.x).max(axis=0)
+    limits = dict(u=1e-4, v=1e-4, w=1e-4, p=1e-6, q=1e-6, r=1e-6, x=1e-2, y=1e-2, z=1e-2,
+                  phi=1e-5, theta=1e-5, psi=1e-5)
+    for name, e in zip(STATES, err):
+        assert e < limits[name], (name, e)
+
+
+def test_rk4_error_falls_with_step(generic_model, runs):
+    _, ref = runs
+    x0 = generic_model.straight_state(8 * KN, 100.0)
+    errors = []
+    for dt in (2.0, 1.0):
+        rk = simulate_rk4(generic_model, x0, 120.0, dt, manoeuvre)
+        stride = int(round(dt / 0.1))
+        errors.append(np.abs(rk.state("y") - ref.state("y")[::stride]).max())
+    assert errors[1] < errors[0] / 8      # fourth order: about 16x
+
+
+def test_rk4_batch_equals_single(generic_model):
+    x0 = np.stack([generic_model.straight_state(s * KN, 50.0) for s in (4, 8, 12)])
+    u = np.array([[0.05, 0.0, 0.1, s * KN] for s in (4, 8, 12)])
+    batch = simulate_rk4(generic_model, x0, 20.0, 0.1, u)
+    for i in range(3):
+        single = simulate_rk4(generic_model, x0[i], 20.0, 0.1, u[i])
+        np.testing.assert_array_equal(batch.x[:, i], single.x)
+
+
+def test_non_finite_run_stops_naming_time_and_signal(generic_model):
+    x0 = np.stack([generic_model.straight_state(4.0, 50.0)] * 2)
+
+    def forcing(t, x):
+        f = np.zeros((2, 6))
+        if t >= 5.0:
+            f[1, 4] = np.nan          # a broken pitch moment on member 1
+        return f
+
+    with pytest.raises(sc.SimulationError) as err:
+        simulate_rk4(generic_model, x0, 20.0, 0.1, np.array([0, 0, 0, 4.0]), forcing)
+    e = err.value
+    assert e.time == pytest.approx(5.0)
+    assert e.batch_index == 1
+    assert e.signal == "u"
+    assert e.state["z"] == pytest.approx(50.0)
+    assert "t = 5.000 s" in str(e) and "'u'" in str(e)
+    assert len(e.partial.t) == 51 and np.isfinite(e.partial.x).all()
+
+
+def test_nlsys_has_named_signals_and_same_dynamics(generic_model):
+    sys = generic_model.as_nlsys()
+    assert list(sys.state_labels) == list(STATES)
+    assert list(sys.input_labels) == ["delta_s", "delta_b", "delta_r", "u_c"]
+    assert list(sys.output_labels) == list(STATES)
+    x = generic_model.straight_state(3.0, 40.0)
+    x[1] = 0.1
+    u = np.array([0.1, -0.1, 0.05, 3.5])
+    np.testing.assert_array_equal(sys.dynamics(0.0, x, u), generic_model.rhs(0.0, x, u))
