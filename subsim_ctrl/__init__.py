@@ -10,10 +10,29 @@ from .errors import (CoefficientFileError, ScenarioError, SimulationError, TrimE
 from .layout import FORCES, INPUTS, STATES
 from .model import StandardModel, build_model
 
+from .linear.trim import TrimPoint, TrimSpec, solve_trim, trim
+
 __version__ = "0.1.0"
+
+_LAZY = {  # python-control is imported only when these are first used
+    "linearize": ("subsim_ctrl.linear.linearize", "linearize"),
+    "linearize_over": ("subsim_ctrl.linear.linearize", "linearize_over"),
+    "LinearModel": ("subsim_ctrl.linear.linearize", "LinearModel"),
+    "check_linear_validity": ("subsim_ctrl.linear.validity", "check_linear_validity"),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        return getattr(importlib.import_module(module), attr)
+    raise AttributeError(f"module 'subsim_ctrl' has no attribute {name!r}")
 
 __all__ = [
     "Boat", "BoatFileWarning", "CoefficientFileError", "FORCES", "INPUTS", "STATES",
     "ScenarioError", "SimulationError", "StandardModel", "TrimError", "WorkbenchError",
-    "build_model", "list_boats", "load_boat",
+    "TrimPoint", "TrimSpec", "build_model", "check_linear_validity", "linearize", "linearize_over",
+    "list_boats", "load_boat", "solve_trim", "trim", "LinearModel",
 ]

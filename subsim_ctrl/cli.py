@@ -49,6 +49,47 @@ def _cmd_openloop(args) -> int:
     return 0
 
 
+def _trim_from_args(args):
+    from .linear.trim import trim
+
+    boat = load_boat(args.boat)
+    model = build_model(boat)
+    point = trim(model, args.speed_kn, args.depth, turn_rate_deg_s=args.turn_rate_deg_s,
+                 rudder_deg=args.rudder_deg, plane_share=args.plane_share, ratio=args.ratio)
+    return boat, model, point
+
+
+def _cmd_trim(args) -> int:
+    from .linear.report import trim_report
+
+    boat, _, point = _trim_from_args(args)
+    print(trim_report(point, boat))
+    return 0
+
+
+def _cmd_linearize(args) -> int:
+    from .linear.linearize import linearize
+    from .linear.report import linear_report, trim_report
+
+    boat, model, point = _trim_from_args(args)
+    print(trim_report(point, boat))
+    print()
+    print(linear_report(linearize(model, point)))
+    return 0
+
+
+def _add_trim_arguments(p) -> None:
+    p.add_argument("boat", nargs="?", default="generic", help="shipped boat name or TOML path")
+    p.add_argument("--speed-kn", type=float, default=8.0)
+    p.add_argument("--depth", type=float, default=100.0, help="m")
+    turn = p.add_mutually_exclusive_group()
+    turn.add_argument("--turn-rate-deg-s", type=float, default=None, help="steady turn at this rate")
+    turn.add_argument("--rudder-deg", type=float, default=None, help="steady turn at this rudder")
+    p.add_argument("--plane-share", choices=["zero_pitch", "stern_only", "ratio"], default=None,
+                   help="how the planes share the work (default: zero_pitch with bow planes)")
+    p.add_argument("--ratio", type=float, default=1.0, help="delta_b / delta_s for --plane-share ratio")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -71,6 +112,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--at", type=float, default=60.0, help="time of the steps [s]")
     p.add_argument("--out", default="runs/openloop-summary.txt")
     p.set_defaults(func=_cmd_openloop)
+
+    p = sub.add_parser("trim", help="trim for level flight or a steady turn and print the table")
+    _add_trim_arguments(p)
+    p.set_defaults(func=_cmd_trim)
+
+    p = sub.add_parser("linearize", help="trim, linearise and print modes, stability indices, critical speed")
+    _add_trim_arguments(p)
+    p.set_defaults(func=_cmd_linearize)
     return parser
 
 

@@ -36,3 +36,23 @@ def test_bad_boat_is_a_clear_error(capsys):
     assert main(["show", "no-such-boat"]) == 2
     err = capsys.readouterr().err
     assert "no-such-boat" in err and "not a shipped boat" in err
+
+
+def test_trim_prints_the_table(capsys):
+    assert main(["trim", "generic", "--speed-kn", "8", "--depth", "18", "--rudder-deg", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "speed 8.00 kn, depth 18.0 m, turn rate -2.510 deg/s" in out
+    assert "delta_r     10.0000 deg   [fixed]" in out and "rpm" in out and "max |residual|" in out
+
+
+def test_linearize_prints_modes_indices_and_critical_speed(capsys):
+    assert main(["linearize", "generic", "--speed-kn", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "G_v = -1.1628" in out and "G_h = -0.5391" in out
+    assert "stern planes 4.08 kn" in out
+    assert "UNSTABLE" in out and "rank 4/4" in out
+
+
+def test_trim_failure_is_a_clear_error(capsys):
+    assert main(["trim", "dsrv", "--plane-share", "zero_pitch"]) == 2
+    assert "no bow/sail planes" in capsys.readouterr().err

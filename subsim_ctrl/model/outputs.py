@@ -1,0 +1,36 @@
+"""Measured outputs of the rigid-body model as pure functions of the state.
+
+Output order: the twelve states (same names), then
+    depth [m]        depth of the reference point (= z)
+    pitch [rad]      theta
+    heading [rad]    psi
+    depth_gauge [m]  depth of the pressure gauge's position on the hull in still water:
+                     z - x_g sin(theta) + y_g cos(theta) sin(phi) + z_g cos(theta) cos(phi)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..layout import STATE_INDEX, STATES
+
+MEASUREMENTS: tuple[str, ...] = ("depth", "pitch", "heading", "depth_gauge")
+OUTPUTS: tuple[str, ...] = STATES + MEASUREMENTS
+OUTPUT_UNITS: dict[str, str] = {"depth": "m", "pitch": "rad", "heading": "rad", "depth_gauge": "m"}
+
+
+def point_depth(x: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Earth depth [m] of a body-fixed point (3,) [m] for states x (..., 12): shape (...,)."""
+    z = x[..., STATE_INDEX["z"]]
+    phi = x[..., STATE_INDEX["phi"]]
+    th = x[..., STATE_INDEX["theta"]]
+    px, py, pz = point
+    return z - px * np.sin(th) + py * np.cos(th) * np.sin(phi) + pz * np.cos(th) * np.cos(phi)
+
+
+def outputs(x: np.ndarray, gauge_position: np.ndarray) -> np.ndarray:
+    """All outputs (..., 16) in ``OUTPUTS`` order for states x (..., 12)."""
+    x = np.asarray(x, dtype=float)
+    extra = np.stack([x[..., STATE_INDEX["z"]], x[..., STATE_INDEX["theta"]],
+                      x[..., STATE_INDEX["psi"]], point_depth(x, gauge_position)], axis=-1)
+    return np.concatenate([x, extra], axis=-1)
