@@ -11,6 +11,8 @@ from .layout import FORCES, INPUTS, STATES
 from .model import StandardModel, build_model
 
 from .linear.trim import TrimPoint, TrimSpec, solve_trim, trim
+from .seaway import Seaway
+from .sensors import DepthGauge, InertialUnit, SpeedLog
 
 __version__ = "0.1.0"
 
@@ -34,5 +36,6 @@ __all__ = [
     "Boat", "BoatFileWarning", "CoefficientFileError", "FORCES", "INPUTS", "STATES",
     "ScenarioError", "SimulationError", "StandardModel", "TrimError", "WorkbenchError",
     "TrimPoint", "TrimSpec", "build_model", "check_linear_validity", "linearize", "linearize_over",
-    "list_boats", "load_boat", "solve_trim", "trim", "LinearModel",
+    "list_boats", "load_boat", "solve_trim", "trim", "LinearModel", "Seaway", "DepthGauge",
+    "InertialUnit", "SpeedLog",
 ]

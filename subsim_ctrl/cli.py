@@ -90,6 +90,23 @@ def _add_trim_arguments(p) -> None:
     p.add_argument("--ratio", type=float, default=1.0, help="delta_b / delta_s for --plane-share ratio")
 
 
+def _cmd_seaway(args) -> int:
+    from .seaway import Seaway
+    from .seaway.report import seaway_report
+
+    boat = load_boat(args.boat)
+    if args.hs is not None:
+        sea = Seaway.from_spectrum(args.hs, args.tp, kind=args.spectrum, gamma=args.gamma,
+                                   heading_deg=args.heading_deg, seed=args.seed,
+                                   n_components=args.components, spreading=args.spreading)
+    else:
+        sea = Seaway.from_sea_state(args.sea_state, heading_deg=args.heading_deg, seed=args.seed,
+                                    kind=args.spectrum, n_components=args.components,
+                                    spreading=args.spreading)
+    print(seaway_report(sea, boat, args.depth, args.speed_kn * KNOT))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -113,6 +130,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/openloop-summary.txt")
     p.set_defaults(func=_cmd_openloop)
 
+    p = sub.add_parser("seaway", help="a sea state's gauge error, wave loads and suction at a depth")
+    p.add_argument("sea_state", type=int, nargs="?", default=5, help="NATO/Bales sea state 1-8")
+    p.add_argument("--hs", type=float, default=None, help="significant height [m] (with --tp)")
+    p.add_argument("--tp", type=float, default=None, help="peak period [s]")
+    p.add_argument("--spectrum", default="bretschneider",
+                   choices=["bretschneider", "pierson_moskowitz", "ittc", "jonswap"])
+    p.add_argument("--gamma", type=float, default=None, help="JONSWAP peak enhancement")
+    p.add_argument("--boat", default="generic")
+    p.add_argument("--depth", type=float, default=18.0, help="m")
+    p.add_argument("--speed-kn", type=float, default=6.0)
+    p.add_argument("--heading-deg", type=float, default=180.0, help="180 head seas, 0 following")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--components", type=int, default=300)
+    p.add_argument("--spreading", action="store_true", help="cos^2 spreading (short-crested)")
+    p.set_defaults(func=_cmd_seaway)
+
     p = sub.add_parser("trim", help="trim for level flight or a steady turn and print the table")
     _add_trim_arguments(p)
     p.set_defaults(func=_cmd_trim)
@@ -126,6 +159,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if getattr(args, "hs", None) is not None and args.tp is None:
+        parser.error("--hs needs --tp")
     try:
         return args.func(args)
     except WorkbenchError as exc:

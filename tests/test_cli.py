@@ -56,3 +56,19 @@ def test_linearize_prints_modes_indices_and_critical_speed(capsys):
 def test_trim_failure_is_a_clear_error(capsys):
     assert main(["trim", "dsrv", "--plane-share", "zero_pitch"]) == 2
     assert "no bow/sail planes" in capsys.readouterr().err
+
+
+def test_seaway_report(capsys):
+    assert main(["seaway", "5", "--depth", "18", "--speed-kn", "6"]) == 0
+    out = capsys.readouterr().out
+    line = next(l for l in out.splitlines() if "Hs target / recovered" in l)
+    parts = line.split()
+    target, recovered = float(parts[-4]), float(parts[-2])
+    assert target == 3.25 and abs(recovered - 3.25) < 0.1
+    assert "mean suction (time domain / closed form)" in out and "gauge wave error RMS" in out
+
+
+def test_seaway_needs_tp_with_hs(capsys):
+    import pytest
+    with pytest.raises(SystemExit):
+        main(["seaway", "--hs", "3"])

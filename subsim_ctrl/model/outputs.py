@@ -19,6 +19,19 @@ OUTPUTS: tuple[str, ...] = STATES + MEASUREMENTS
 OUTPUT_UNITS: dict[str, str] = {"depth": "m", "pitch": "rad", "heading": "rad", "depth_gauge": "m"}
 
 
+def point_position(x: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Earth position (..., 3) [m] (north, east, down) of a body-fixed point (3,) for states x (..., 12)."""
+    x = np.asarray(x, dtype=float)
+    phi, th, psi = (x[..., STATE_INDEX[n]] for n in ("phi", "theta", "psi"))
+    px, py, pz = point
+    sph, cph, sth, cth, sps, cps = np.sin(phi), np.cos(phi), np.sin(th), np.cos(th), np.sin(psi), np.cos(psi)
+    north = x[..., STATE_INDEX["x"]] + px * cps * cth + py * (cps * sth * sph - sps * cph) \
+        + pz * (cps * sth * cph + sps * sph)
+    east = x[..., STATE_INDEX["y"]] + px * sps * cth + py * (sps * sth * sph + cps * cph) \
+        + pz * (sps * sth * cph - cps * sph)
+    return np.stack([north, east, point_depth(x, point)], axis=-1)
+
+
 def point_depth(x: np.ndarray, point: np.ndarray) -> np.ndarray:
     """Earth depth [m] of a body-fixed point (3,) [m] for states x (..., 12): shape (...,)."""
     z = x[..., STATE_INDEX["z"]]

@@ -1,0 +1,257 @@
+"""Wave loads on the hull by strip theory: first order and the second-order suction.
+
+What is included, per unit length at body station xi (sectional area S, 2-D
+added mass m_a = rho S for circular sections, the undisturbed Airy field
+evaluated at the section's earth position at time t, so the encounter
+frequency comes out of the motion):
+
+* Froude-Krylov plus G. I. Taylor diffraction: (rho S + m_a) a_wave across the
+  hull, rho S a_wave along it;
+* the slender-body end term -U v_wave dm_a/dxi (it acts only where the section
+  changes, i.e. on the tapered ends: Munk-type wave lift and moment);
+* wave-induced incidence on the planes, rudder and sail: lift
+  (rho/2) U S a_L v_wave, with v_wave the wave velocity across the surface;
+* second order (suction): (rho S + m_a) (u . grad) w of the summed linear field,
+  giving the mean, the slowly varying (wave-group) and the sum-frequency
+  vertical force and its pitch moment.
+
+What is not included, because the manoeuvring coefficients already carry it:
+radiation (the -m_a w_body added-mass and damping terms of the body's own
+motion: Z_wdot, Z_w, M_q, ...). The hull's viscous cross-flow response to wave
+velocity and any calm-water free-surface (depth-dependent) force are also left
+out; the latter belongs in depth-dependent coefficients.
+
+Stations are resampled to ``N_STATIONS`` equal strips from stern to bow; along
+them the complex phasor e^{-k d + i theta} of each component is a geometric
+sequence, so each component costs two complex exponentials per boat and then
+one complex multiply per station.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ..layout import N_FORCES, N_STATES
+
+N_STATIONS = 24
+#: Appendage kinds: 0 = horizontal surface (lift along body z), 1 = vertical (along body y).
+_HORIZONTAL, _VERTICAL = 0, 1
+
+
+@dataclass(frozen=True, eq=False)
+class HullStrips:
+    """Equal strips of the hull for the wave loads (SI).
+
+    xi0 [m] first station (stern), dxi [m] spacing, S (n,) area [m^2], m_a (n,) added mass
+    per length [kg/m], dm_a (n,) its derivative along xi [kg/m^2]. Appendages: (n_app, 5)
+    rows (station index, kind, 0.5 rho S a_L [kg/m], x [m], z [m]).
+    """
+
+    xi0: float
+    dxi: float
+    S: np.ndarray
+    m_a: np.ndarray
+    dm_a: np.ndarray
+    rho: float
+    appendages: np.ndarray
+    appendage_dz: np.ndarray   # (n_app,) height of each appendage above the axis [m] (-z)
+
+
+def hull_strips(boat, n_stations: int = N_STATIONS) -> HullStrips:
+    """Resample the boat's sections to equal strips and tabulate its appendages."""
+    x, r = boat.geometry.sections
+    order = np.argsort(x)
+    xs, area = x[order], math.pi * r[order] ** 2
+    lo, hi = float(xs[0]), float(xs[-1])
+    dxi = (hi - lo) / n_stations
+    xi = lo + (np.arange(n_stations) + 0.5) * dxi
+    S = np.interp(xi, xs, area)
+    m_a = boat.rho * S                                   # circular sections: C_a = 1
+    dm_a = np.gradient(m_a, dxi)
+    rows, dz = [], []
+    geo = boat.geometry
+    for part, kind in ((geo.stern_planes, _HORIZONTAL), (geo.bow_planes, _HORIZONTAL),
+                       (geo.rudder, _VERTICAL), (geo.sail, _VERTICAL)):
+        if part is None or part.area <= 0:
+            continue
+        j = int(np.clip(round((part.x - lo) / dxi - 0.5), 0, n_stations - 1))
+        rows.append((j, kind, 0.5 * boat.rho * part.area * part.lift_slope, part.x, part.z))
+        dz.append(-part.z)
+    apps = np.array(rows, dtype=float).reshape(-1, 5)
+    return HullStrips(xi0=float(xi[0]), dxi=dxi, S=S, m_a=m_a, dm_a=dm_a, rho=boat.rho,
+                      appendages=apps, appendage_dz=np.array(dz, dtype=float))
+
+
+@numba.njit(parallel=True, cache=True, fastmath={"reassoc", "contract", "nsz"})
+def _wave_loads(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
+                apps, app_fac, out1, out2):
+    """Strip-theory wave loads for a batch of boats.
+
+    x (n, 12) states; component arrays (m,); S, m_a, dm_a (n_st,); apps (n_app, 5);
+    app_fac (n_app, m) = e^{k dz} for each appendage's height; out1, out2 (n, 6) written:
+    first-order loads and second-order suction, body axes about the reference point.
+    The station loop is outside the component loop so that the inner loop (over
+    independent components) vectorises; fastmath allows reassociation only, so
+    NaN and infinity still propagate to the simulator's finiteness check.
+    """
+    n_st = S.shape[0]
+    n_app = apps.shape[0]
+    m = amp.shape[0]
+    aw = amp * omega
+    awc = aw * cosd
+    aws = aw * sind
+    aw2c = awc * omega
+    aw2s = aws * omega
+    aw2 = aw * omega
+    awkc = awc * k
+    awks = aws * k
+    awk = aw * k
+    for b in numba.prange(x.shape[0]):
+        U = abs(x[b, 0])
+        X0 = x[b, 6]
+        Y0 = x[b, 7]
+        Z0 = x[b, 8]
+        sph, cph = math.sin(x[b, 9]), math.cos(x[b, 9])
+        sth, cth = math.sin(x[b, 10]), math.cos(x[b, 10])
+        sps, cps = math.sin(x[b, 11]), math.cos(x[b, 11])
+        # body -> earth rotation, rows = earth axes
+        R00 = cps * cth
+        R01 = cps * sth * sph - sps * cph
+        R02 = cps * sth * cph + sps * sph
+        R10 = sps * cth
+        R11 = sps * sth * sph + cps * cph
+        R12 = sps * sth * cph - cps * sph
+        R20 = -sth
+        R21 = cth * sph
+        R22 = cth * cph
+        # phasor e^{-k d + i theta} at the first station and its ratio between stations
+        pr = np.empty(m)
+        pi = np.empty(m)
+        sr = np.empty(m)
+        si = np.empty(m)
+        for i in range(m):
+            ki = k[i]
+            horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
+            rate_re = -ki * R20                         # d(-k depth)/d xi = k sin(theta)
+            rate_im = ki * horiz
+            mag = math.exp(-ki * Z0 + xi0 * rate_re)
+            arg = ki * (X0 * cosd[i] + Y0 * sind[i]) - omega[i] * t + phase[i] + xi0 * rate_im
+            pr[i] = mag * math.cos(arg)
+            pi[i] = mag * math.sin(arg)
+            smag = math.exp(dxi * rate_re)
+            sr[i] = smag * math.cos(dxi * rate_im)
+            si[i] = smag * math.sin(dxi * rate_im)
+        F1 = np.zeros(6)
+        F2 = np.zeros(6)
+        app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
+        for j in range(n_st):
+            vx = 0.0
+            vy = 0.0
+            wu = 0.0
+            ax = 0.0
+            ay = 0.0
+            au = 0.0
+            gx = 0.0
+            gy = 0.0
+            gz = 0.0
+            for i in range(m):
+                c = pr[i]
+                s = pi[i]
+                vx += awc[i] * c
+                vy += aws[i] * c
+                wu += aw[i] * s
+                ax += aw2c[i] * s
+                ay += aw2s[i] * s
+                au -= aw2[i] * c
+                gx += awkc[i] * c
+                gy += awks[i] * c
+                gz += awk[i] * s
+            for a in range(n_app):
+                if int(apps[a, 0]) == j:
+                    for i in range(m):
+                        f = app_fac[a, i]
+                        app_v[a, 0] += awc[i] * pr[i] * f
+                        app_v[a, 1] += aws[i] * pr[i] * f
+                        app_v[a, 2] += aw[i] * pi[i] * f
+            for i in range(m):
+                c = pr[i] * sr[i] - pi[i] * si[i]
+                pi[i] = pr[i] * si[i] + pi[i] * sr[i]
+                pr[i] = c
+            xi = xi0 + j * dxi
+            # earth vectors (down positive) -> body: v_b = R^T v_e
+            vz = -wu
+            az = -au
+            vby = R01 * vx + R11 * vy + R21 * vz
+            vbz = R02 * vx + R12 * vy + R22 * vz
+            abx = R00 * ax + R10 * ay + R20 * az
+            aby = R01 * ax + R11 * ay + R21 * az
+            abz = R02 * ax + R12 * ay + R22 * az
+            mass = rho * S[j] + m_a[j]
+            dFx = rho * S[j] * abx
+            dFy = mass * aby - U * vby * dm_a[j]
+            dFz = mass * abz - U * vbz * dm_a[j]
+            F1[0] += dFx * dxi
+            F1[1] += dFy * dxi
+            F1[2] += dFz * dxi
+            F1[4] -= xi * dFz * dxi
+            F1[5] += xi * dFy * dxi
+            conv_up = vx * gx + vy * gy + wu * gz          # (u . grad) w_up
+            # earth (0, 0, -conv_up) in body axes
+            c2y = -conv_up * R21
+            c2z = -conv_up * R22
+            F2[0] += rho * S[j] * (-conv_up * R20) * dxi
+            F2[1] += mass * c2y * dxi
+            F2[2] += mass * c2z * dxi
+            F2[4] -= xi * mass * c2z * dxi
+            F2[5] += xi * mass * c2y * dxi
+        for a in range(n_app):
+            vx, vy, vz = app_v[a, 0], app_v[a, 1], -app_v[a, 2]
+            gain = apps[a, 2] * U
+            xa = apps[a, 3]
+            za = apps[a, 4]
+            if apps[a, 1] == 0:          # horizontal surface: lift along body z
+                dZ = gain * (R02 * vx + R12 * vy + R22 * vz)
+                F1[2] += dZ
+                F1[4] -= xa * dZ
+            else:                        # vertical surface: lift along body y
+                dY = gain * (R01 * vx + R11 * vy + R21 * vz)
+                F1[1] += dY
+                F1[3] -= za * dY
+                F1[5] += xa * dY
+        for c in range(6):
+            out1[b, c] = F1[c]
+            out2[b, c] = F2[c]
+
+
+class WaveLoads:
+    """Wave loads of one seaway on one boat, with the strip tables built once.
+
+    Call with (t, x) for states x (..., 12); returns (first_order, second_order), each
+    (..., 6) [N, N m] in body axes about the reference point.
+    """
+
+    def __init__(self, seaway, boat, n_stations: int = N_STATIONS):
+        self.seaway = seaway
+        self.strips = hull_strips(boat, n_stations)
+        sw = seaway
+        self._comp = (np.ascontiguousarray(sw.amplitude), np.ascontiguousarray(sw.omega),
+                      np.ascontiguousarray(sw.k), np.cos(sw.direction), np.sin(sw.direction),
+                      np.ascontiguousarray(sw.phase))
+        self._app_fac = np.exp(np.outer(self.strips.appendage_dz, sw.k)).reshape(
+            len(self.strips.appendage_dz), len(sw.k))
+
+    def __call__(self, t: float, x, out1: np.ndarray | None = None, out2: np.ndarray | None = None):
+        x = np.asarray(x, dtype=float)
+        shape = x.shape[:-1]
+        n = math.prod(shape)
+        xb = np.ascontiguousarray(x.reshape(n, N_STATES))
+        out1 = np.empty((n, N_FORCES)) if out1 is None else out1
+        out2 = np.empty((n, N_FORCES)) if out2 is None else out2
+        st = self.strips
+        _wave_loads(float(t), xb, *self._comp, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho,
+                    st.appendages, self._app_fac, out1, out2)
+        return out1.reshape(shape + (N_FORCES,)), out2.reshape(shape + (N_FORCES,))

@@ -1,0 +1,145 @@
+"""Strip-theory wave loads: closed forms, length cancellation, encounter, suction."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import subsim_ctrl as sc
+from subsim_ctrl.seaway import Seaway
+from subsim_ctrl.seaway.loads import WaveLoads
+
+L_CYL, R_CYL, DEPTH = 70.2, 3.65, 15.4
+
+
+@pytest.fixture(scope="module")
+def cylinder(generic):
+    """A uniform circular cylinder (BB2-like: L 70.2 m, D 7.3 m) without appendages."""
+    geo = dataclasses.replace(generic.geometry, section_x=(L_CYL / 2, -L_CYL / 2),
+                              section_radius=(R_CYL, R_CYL), stern_planes=None, bow_planes=None,
+                              rudder=None, sail=None)
+    return dataclasses.replace(generic, geometry=geo)
+
+
+def amplitude_of(signal):
+    return math.sqrt(2 * np.mean((signal - signal.mean()) ** 2))
+
+
+def loads_over_a_period(sea, boat, x, n=64):
+    loads = WaveLoads(sea, boat)
+    T = 2 * math.pi / sea.omega[0]
+    out = np.array([loads(t, x)[0] for t in np.arange(n) * T / n])
+    return out
+
+
+def still(depth, heading=0.0):
+    x = np.zeros(12)
+    x[8] = depth
+    x[11] = heading
+    return x
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_uniform_cylinder_has_no_heave_force_at_wavelengths_L_over_n(cylinder, n):
+    sea = Seaway.regular(1.0, wavelength=L_CYL / n, heading_deg=180.0)
+    F = loads_over_a_period(sea, cylinder, still(DEPTH))
+    ref = 2 * cylinder.rho * math.pi * R_CYL ** 2 * sea.omega[0] ** 2 * math.exp(-sea.k[0] * DEPTH) * L_CYL
+    assert amplitude_of(F[:, 2]) < 1e-6 * ref
+
+
+@pytest.mark.parametrize("wavelength", [100.0, 140.9, 300.0])
+def test_uniform_cylinder_head_seas_closed_form(cylinder, wavelength):
+    """|Z| = 2 rho S w^2 a e^{-kh} 2|sin(kL/2)|/k, |M| = 2 rho S w^2 a e^{-kh} 2|sin(kL/2)/k^2 - L/2 cos(kL/2)/k|
+    (seaway-model notes, section 3.1)."""
+    sea = Seaway.regular(1.0, wavelength=wavelength, heading_deg=180.0)
+    F = loads_over_a_period(sea, cylinder, still(DEPTH))
+    k, w = sea.k[0], sea.omega[0]
+    c = 2 * cylinder.rho * math.pi * R_CYL ** 2 * w ** 2 * math.exp(-k * DEPTH)
+    Z = c * 2 * abs(math.sin(k * L_CYL / 2)) / k
+    M = c * 2 * abs(math.sin(k * L_CYL / 2) / k ** 2 - L_CYL / 2 * math.cos(k * L_CYL / 2) / k)
+    assert amplitude_of(F[:, 2]) == pytest.approx(Z, rel=0.01)
+    assert amplitude_of(F[:, 4]) == pytest.approx(M, rel=0.01)
+
+
+def test_bb2_like_cylinder_table(cylinder):
+    """seaway-model notes, section 3.1 table (derived): Z 847 kN and M 18.8 MN m per m of amplitude at 140.9 m."""
+    sea = Seaway.regular(1.0, wavelength=140.9, heading_deg=180.0)
+    F = loads_over_a_period(sea, cylinder, still(DEPTH))
+    assert amplitude_of(F[:, 2]) / 1e3 == pytest.approx(847, rel=0.01)
+    assert amplitude_of(F[:, 4]) / 1e6 == pytest.approx(18.8, rel=0.01)
+
+
+def test_beam_seas_have_no_length_cancellation(cylinder):
+    sea = Seaway.regular(1.0, wavelength=L_CYL, heading_deg=90.0)
+    F = loads_over_a_period(sea, cylinder, still(DEPTH))
+    k, w = sea.k[0], sea.omega[0]
+    Z = 2 * cylinder.rho * math.pi * R_CYL ** 2 * L_CYL * w ** 2 * math.exp(-k * DEPTH)
+    assert amplitude_of(F[:, 2]) == pytest.approx(Z, rel=0.01)
+    assert amplitude_of(F[:, 1]) == pytest.approx(Z, rel=0.01)     # and the same sway force
+
+
+def test_force_under_a_crest_points_down(cylinder):
+    sea = Seaway.regular(1.0, wavelength=600.0, heading_deg=180.0)
+    f1, _ = WaveLoads(sea, cylinder)(0.0, still(DEPTH))            # crest over the midship at t = 0
+    assert f1[2] > 0          # z down: the downward orbital acceleration under a crest
+
+
+def test_encounter_frequency_comes_out_of_the_motion(cylinder):
+    sea = Seaway.regular(1.0, wavelength=150.0, heading_deg=180.0)
+    U = 5.0
+    loads = WaveLoads(sea, cylinder)
+    t = np.arange(0.0, 300.0, 0.1)
+    x = np.zeros((len(t), 12))
+    x[:, 0] = U
+    x[:, 6] = U * t
+    x[:, 8] = DEPTH
+    Z = np.array([loads(ti, xi)[0][2] for ti, xi in zip(t, x)])
+    crossings = np.flatnonzero(np.diff(np.sign(Z)) > 0)
+    period = np.mean(np.diff(t[crossings]))
+    w_e = sea.omega[0] + sea.k[0] * U           # head seas
+    assert period == pytest.approx(2 * math.pi / w_e, rel=0.01)
+
+
+def test_batch_equals_single(generic):
+    sea = Seaway.from_sea_state(5, seed=1)
+    loads = WaveLoads(sea, generic)
+    rng = np.random.default_rng(0)
+    x = np.zeros((8, 12))
+    x[:, 0] = rng.uniform(0, 6, 8)
+    x[:, 6:8] = rng.normal(0, 100, (8, 2))
+    x[:, 8] = rng.uniform(12, 30, 8)
+    x[:, 9:12] = rng.normal(0, 0.1, (8, 3))
+    f1, f2 = loads(12.3, x)
+    for i in range(8):
+        g1, g2 = loads(12.3, x[i])
+        np.testing.assert_allclose(f1[i], g1, rtol=1e-12, atol=1e-6)
+        np.testing.assert_allclose(f2[i], g2, rtol=1e-12, atol=1e-6)
+
+
+def test_mean_suction_matches_the_closed_form_and_scales_with_Hs_squared(generic):
+    """Time mean of the second-order force against F = 2 rho V g sum k^2 a^2 e^{-2kh} (notes, 3.2)."""
+    t = np.arange(0.0, 3 * 3600.0, 2.0)
+    results = {}
+    for Hs in (2.0, 4.0):
+        sea = Seaway.from_spectrum(Hs, 9.7, seed=5)
+        loads = WaveLoads(sea, generic)
+        up = -np.array([loads(ti, still(18.0))[1][2] for ti in t]).mean()
+        results[Hs] = up
+        closed = sea.mean_suction(generic.displacement_m3, 18.0, generic.rho)
+        assert up > 0
+        assert up == pytest.approx(closed, rel=0.06)
+    assert results[4.0] / results[2.0] == pytest.approx(4.0, rel=0.01)
+
+
+def test_suction_falls_with_depth_as_the_notes_say(generic):
+    sea = Seaway.from_sea_state(5, seed=5)
+    depths = (12.0, 18.0, 25.0, 30.0)
+    closed = [sea.mean_suction(generic.displacement_m3, d, generic.rho) for d in depths]
+    assert closed[0] > closed[1] > closed[2] > closed[3]
+    # seaway-model notes, section 3.2 table (derived, ~60 m 2000 m^3 boat, SS5): 3.7 t at 12 m, 0.5 t at 30 m
+    scale = 2000.0 / generic.displacement_m3
+    assert closed[0] * scale / (1000 * 9.81) == pytest.approx(3.7, rel=0.1)
+    assert closed[3] * scale / (1000 * 9.81) == pytest.approx(0.5, rel=0.15)
