@@ -107,6 +107,37 @@ def _cmd_seaway(args) -> int:
     return 0
 
 
+def _cmd_design(args) -> int:
+    from controllers import course, depth, kalman_depth
+
+    from .linear.linearize import linearize
+    from .linear.trim import trim
+
+    boat = load_boat(args.boat)
+    model = build_model(boat)
+    lin = linearize(model, trim(model, args.speed_kn, args.depth))
+    vert, horiz = lin.vertical(), lin.horizontal()
+    designs = {"lqr": depth.design_lqr, "pid": depth.design_pid}
+    ap = designs[args.depth_autopilot](vert, dt=1 / args.rate_hz)
+    cp = {"lqr": course.design_lqr, "pid": course.design_pid}[args.course_autopilot](horiz, dt=1 / args.rate_hz)
+    kf = kalman_depth.design(vert, sea_state=args.sea_state, speed_kn=args.speed_kn, dt=1 / args.rate_hz,
+                             heading_deg=args.heading_deg)
+    print(f"design for {boat.name} at {args.speed_kn:g} kn, {args.depth:g} m, sea state {args.sea_state}\n")
+    for part in (ap, cp, kf):
+        print(part.report())
+        print()
+    if args.plots:
+        from controllers.plots import save_design_plots, save_step_plot
+
+        folder = Path(args.plots)
+        paths = save_design_plots(ap, depth.INPUTS, folder, f"depth-{ap.name}")
+        paths += save_design_plots(cp, ("delta_r",), folder, f"course-{cp.name}")
+        paths.append(save_step_plot(ap.depth_step(2.0), depth.INPUTS, folder, f"depth-{ap.name}",
+                                    "depth change [m]"))
+        print("plots: " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -145,6 +176,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--components", type=int, default=300)
     p.add_argument("--spreading", action="store_true", help="cos^2 spreading (short-crested)")
     p.set_defaults(func=_cmd_seaway)
+
+    p = sub.add_parser("design", help="design the default depth and course autopilots and the estimator")
+    p.add_argument("boat", nargs="?", default="generic")
+    p.add_argument("--speed-kn", type=float, default=6.0)
+    p.add_argument("--depth", type=float, default=18.0, help="m")
+    p.add_argument("--sea-state", type=int, default=5)
+    p.add_argument("--heading-deg", type=float, default=180.0)
+    p.add_argument("--depth-autopilot", choices=["lqr", "pid"], default="lqr")
+    p.add_argument("--course-autopilot", choices=["lqr", "pid"], default="pid")
+    p.add_argument("--rate-hz", type=float, default=10.0)
+    p.add_argument("--plots", default=None, help="folder for Bode and step PNGs")
+    p.set_defaults(func=_cmd_design)
 
     p = sub.add_parser("trim", help="trim for level flight or a steady turn and print the table")
     _add_trim_arguments(p)

@@ -72,3 +72,14 @@ def test_seaway_needs_tp_with_hs(capsys):
     import pytest
     with pytest.raises(SystemExit):
         main(["seaway", "--hs", "3"])
+
+
+def test_design_prints_the_three_reports_and_saves_plots(tmp_path, capsys):
+    assert main(["design", "generic", "--speed-kn", "6", "--depth", "18", "--sea-state", "5",
+                 "--plots", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "depth autopilot lqr" in out and "course autopilot pid" in out
+    assert "Kalman depth estimator" in out and "w0 = 0.780 rad/s" in out
+    pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert pngs == ["course-pid-bode.png", "depth-lqr-bode.png", "depth-lqr-step.png"]
+    assert all((tmp_path / p).stat().st_size > 10_000 for p in pngs)

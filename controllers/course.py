@@ -1,0 +1,188 @@
+"""Course autopilots on the rudder, designed on the horizontal-plane linear model.
+
+Both act on heading error e = wrap(psi - psi_ref) (so a 350 deg -> 10 deg order
+turns 20 deg to starboard, not 340 to port), yaw rate r and the integral of e:
+
+    delta_r = delta_r0 - (k_p e + k_d r + k_i int e)
+
+Gains come from the first-order Nomoto model T r' + r = K delta_r fitted to the
+(v, r) subsystem of the linear model (K its steady gain, T = T1 + T2 - T3). For
+a directionally unstable boat T < 0, which the formulas carry through.
+:func:`design_pid` places the three closed-loop poles; :func:`design_lqr`
+solves the discrete LQR on (r, e, int e). Margins are checked on the full
+horizontal model (v, r, psi, p, phi).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from . import analysis
+from .limits import SurfaceLimits, surface_limits
+from .signals import CourseMeasurement, CourseReference
+
+STATES = ("v", "r", "psi", "p", "phi")
+
+
+def wrap(a: float) -> float:
+    """Wrap an angle [rad] to (-pi, pi]."""
+    return -((-a + math.pi) % (2 * math.pi) - math.pi)
+
+
+@dataclass(frozen=True)
+class CourseAutopilotState:
+    """Run-time state: heading-error integral [rad s] and the last limited rudder order [rad]."""
+
+    integral: float = 0.0
+    delta_r: float = 0.0
+
+
+@dataclass(frozen=True)
+class NomotoModel:
+    """First-order Nomoto model of yaw: T r' + r = K delta_r (K [1/s], T [s])."""
+
+    K: float
+    T: float
+
+
+def nomoto(horiz) -> NomotoModel:
+    """Fit K and T from the (v, r) subsystem: r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s))."""
+    S = horiz.states
+    keep = [S.index("v"), S.index("r")]
+    A = np.asarray(horiz.ss.A)[np.ix_(keep, keep)]
+    b = np.asarray(horiz.ss.B)[keep, horiz.inputs.index("delta_r")]
+    tf = ct.ss2tf(A, b.reshape(2, 1), np.array([[0.0, 1.0]]), np.zeros((1, 1)))
+    num = np.atleast_1d(np.squeeze(tf.num[0][0]))
+    den = np.atleast_1d(np.squeeze(tf.den[0][0]))
+    # normalise to constant terms: num = K (T3 s + 1), den = T1 T2 s^2 + (T1 + T2) s + 1
+    K = num[-1] / den[-1]
+    T3 = num[-2] / num[-1] if len(num) > 1 and num[-1] != 0 else 0.0
+    T12 = den[-2] / den[-1]
+    return NomotoModel(K=float(K), T=float(T12 - T3))
+
+
+@dataclass(frozen=True)
+class CourseAutopilot:
+    """A heading PID (from pole placement or LQR) with rudder limits and anti-windup."""
+
+    k_p: float                  # rad of rudder per rad of heading error
+    k_d: float                  # rad per rad/s of yaw rate
+    k_i: float                  # rad per rad s
+    trim_delta_r: float
+    speed: float
+    dt: float
+    rudder: SurfaceLimits
+    integral_limit: float
+    nomoto: NomotoModel
+    A: np.ndarray = field(repr=False)
+    B: np.ndarray = field(repr=False)
+    name: str = ""
+
+    def initial_state(self) -> CourseAutopilotState:
+        return CourseAutopilotState(0.0, self.trim_delta_r)
+
+    def step(self, state: CourseAutopilotState, measurement: CourseMeasurement,
+             reference: CourseReference):
+        e = wrap(measurement.psi - reference.psi)
+        order = self.trim_delta_r - (self.k_p * e + self.k_d * measurement.r + self.k_i * state.integral)
+        limited = self.rudder.apply(order, state.delta_r, self.dt)
+        integral = state.integral
+        if abs(limited) < self.rudder.max_angle - 1e-12:
+            integral = float(np.clip(integral + e * self.dt, -self.integral_limit, self.integral_limit))
+        return CourseAutopilotState(integral, limited), limited
+
+    def linear_gain(self) -> np.ndarray:
+        """K (1, 6) on [v, r, psi_err, p, phi, int e]."""
+        return np.array([[0.0, self.k_d, self.k_p, 0.0, 0.0, self.k_i]])
+
+    def _augmented(self):
+        C_int = np.zeros((1, 5))
+        C_int[0, STATES.index("psi")] = 1.0
+        return analysis.augmented(self.A, self.B, C_int)
+
+    def margins(self) -> list[analysis.LoopMargins]:
+        A_aug, B_aug = self._augmented()
+        return analysis.loop_margins(A_aug, B_aug, self.linear_gain(), ("delta_r",))
+
+    def closed_loop_poles(self) -> np.ndarray:
+        A_aug, B_aug = self._augmented()
+        return analysis.closed_loop_poles(A_aug, B_aug, self.linear_gain())
+
+    def heading_step(self, size: float = math.radians(10.0), t_end: float = 600.0) -> analysis.StepSummary:
+        A_aug, B_aug = self._augmented()
+        K = self.linear_gain()
+        ipsi = STATES.index("psi")
+        ref_row = B_aug @ K[:, ipsi] + np.eye(6)[5] * -1.0
+        out = np.zeros(6)
+        out[ipsi] = 1.0
+        return analysis.reference_step(A_aug, B_aug, K, out, ref_row, size, ("delta_r",), t_end)
+
+    def report(self) -> str:
+        st = self.heading_step()
+        lines = [f"course autopilot {self.name} at {self.speed / 0.514444:.1f} kn, {1 / self.dt:g} Hz",
+                 f"  Nomoto model: K {self.nomoto.K:+.4g} 1/s, T {self.nomoto.T:+.1f} s"
+                 + ("  (T < 0: directionally unstable)" if self.nomoto.T < 0 else ""),
+                 f"  gains: k_p {self.k_p:+.4g}, k_d {self.k_d:+.4g} s, k_i {self.k_i:+.4g} 1/s "
+                 "(delta_r = trim - (k_p e + k_d r + k_i int e))",
+                 "  closed-loop poles:"] + analysis.format_poles(self.closed_loop_poles())
+        lines += ["  margins (loop broken at the rudder):"] + analysis.format_margins(self.margins())
+        lines += [f"  10 deg heading step: rise {st.rise_time:.0f} s, settling {st.settling_time:.0f} s, "
+                  f"overshoot {st.overshoot_percent:.1f} %, rudder peak "
+                  f"{math.degrees(st.peak_commands['delta_r']):.1f} deg, "
+                  f"{math.degrees(st.peak_rates['delta_r']):.2f} deg/s"]
+        return "\n".join(lines)
+
+
+def _horizontal_matrices(horiz):
+    sub = horiz if horiz.states == STATES else horiz.horizontal()
+    A = np.asarray(sub.ss.A)
+    B = np.asarray(sub.ss.B)[:, [sub.inputs.index("delta_r")]]
+    return sub, A, B
+
+
+def _read_only(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+def _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, name) -> CourseAutopilot:
+    ro = _read_only
+    return CourseAutopilot(k_p=float(k_p), k_d=float(k_d), k_i=float(k_i),
+                           trim_delta_r=sub.trim.value("delta_r"), speed=sub.trim.speed, dt=dt,
+                           rudder=surface_limits(sub.boat, "delta_r"), integral_limit=integral_limit,
+                           nomoto=model, A=ro(A), B=ro(B), name=name)
+
+
+def design_pid(horiz, bandwidth_rad_s: float = 0.03, damping: float = 0.8, integral_ratio: float = 0.25,
+               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100) -> CourseAutopilot:
+    """Heading PID by pole placement on the Nomoto model: poles at omega (damping) and integral_ratio omega."""
+    sub, A, B = _horizontal_matrices(horiz)
+    model = nomoto(sub)
+    w = bandwidth_rad_s
+    c2 = 2 * damping * w + integral_ratio * w
+    c1 = w ** 2 + 2 * damping * integral_ratio * w ** 2
+    c0 = integral_ratio * w ** 3
+    K, T = model.K, model.T
+    k_d = (c2 * T - 1.0) / K
+    k_p = c1 * T / K
+    k_i = c0 * T / K
+    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "pid")
+
+
+def design_lqr(horiz, q_heading: float = 1 / math.radians(2.0) ** 2, q_r: float = 1 / math.radians(0.5) ** 2,
+               q_integral: float = 1 / (math.radians(2.0) * 60) ** 2, r_rudder: float = 1 / math.radians(2.0) ** 2,
+               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100) -> CourseAutopilot:
+    """Discrete LQR on the Nomoto states (r, e, int e)."""
+    sub, A, B = _horizontal_matrices(horiz)
+    model = nomoto(sub)
+    An = np.array([[-1 / model.T, 0, 0], [1, 0, 0], [0, 1, 0]])
+    Bn = np.array([[model.K / model.T], [0], [0]])
+    sysd = ct.c2d(ct.ss(An, Bn, np.eye(3), 0), dt)
+    Kd, _, _ = ct.dlqr(sysd.A, sysd.B, np.diag([q_r, q_heading, q_integral]), np.array([[r_rudder]]))
+    k_d, k_p, k_i = Kd[0]
+    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "lqr")

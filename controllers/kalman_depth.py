@@ -1,0 +1,375 @@
+"""Depth estimation: a Kalman filter that separates the low-frequency depth from the waves.
+
+The filter (filterpy's ``KalmanFilter``; the run-time state x, P is explicit and
+passed in and out of ``step``) has nine states, in deviation from the trim point:
+
+    w q z theta      low-frequency vertical-plane motion (the linear model, driven by the planes)
+    b                heave-acceleration bias [m/s^2]: slow suction and trim error (random walk)
+    xi_z, xi_z'      wave part of the depth-gauge reading (depth + pressure head at wave frequency)
+    xi_t, xi_t'      wave part of pitch (xi_t' is the wave part of q)
+
+Each wave part is the second-order model xi'' + 2 lambda w0 xi' + w0^2 xi = noise centred on
+the expected encounter frequency w0 = |w_p - k_p U cos(beta)|, its intensity set from the sea
+state so that its variance matches the expected wave signal (the pressure-head RMS at the
+design depth; the pitch response of the linear model to the first-order wave moment).
+
+Measurements: depth gauge (z - x_g theta + xi_z), pitch (theta + xi_t) and pitch rate
+(q + xi_t'). The autopilot acts on the low-frequency estimate, so it does not chase waves.
+
+Alternatives with the same interface, so their effect can be compared: :class:`NoFilter`
+(raw readings, depth rate by a filtered derivative) and :class:`NotchFilter` (a notch at w0
+on depth, pitch and pitch rate; Fossen's MSS ``notchFilter`` form).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+from filterpy.common import van_loan_discretization
+from filterpy.kalman import KalmanFilter
+
+from subsim_ctrl.boats.records import KNOT
+from subsim_ctrl.model import build_model
+from subsim_ctrl.seaway import Seaway
+from subsim_ctrl.seaway.loads import WaveLoads
+from subsim_ctrl.sensors import DepthGauge, InertialUnit
+
+from .signals import DepthMeasurement, DepthSensors, PlaneCommand
+
+STATES = ("w", "q", "z", "theta", "b", "xi_z", "xi_z_dot", "xi_t", "xi_t_dot")
+MEASUREMENTS = ("gauge", "theta", "q")
+
+
+@dataclass(frozen=True)
+class KalmanState:
+    """Run-time state of the filter: estimate x (9,), covariance P (9, 9), last NIS."""
+
+    x: np.ndarray
+    P: np.ndarray
+    nis: float = math.nan
+
+
+def encounter_frequency(omega: float, speed: float, heading: float, g: float = 9.81) -> float:
+    """w_e = |w - (w^2 / g) U cos(beta)| [rad/s]; beta = pi head seas, 0 following (Lloyd)."""
+    return abs(omega - omega ** 2 / g * speed * math.cos(heading))
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    n, m = B.shape
+    big = np.zeros((n + m, n + m))
+    big[:n, :n], big[:n, n:] = A, B
+    E = scipy.linalg.expm(big * dt)
+    return E[:n, :n], E[:n, n:]
+
+
+@dataclass(frozen=True, eq=False)
+class KalmanDepthEstimator:
+    """The designed filter (parameters) with step functions over :class:`KalmanState`."""
+
+    F: np.ndarray = field(repr=False)
+    B: np.ndarray = field(repr=False)
+    H: np.ndarray = field(repr=False)
+    Q: np.ndarray = field(repr=False)
+    R: np.ndarray = field(repr=False)
+    P0: np.ndarray = field(repr=False)
+    dt: float
+    omega0: float                 # wave-model centre [rad/s]
+    damping: float                # lambda
+    wave_sigma_depth: float       # m
+    wave_sigma_pitch: float       # rad
+    bias_sigma_rate: float        # m/s^2 per sqrt(s)
+    trim_depth: float
+    trim_theta: float
+    trim_delta_s: float
+    trim_delta_b: float
+    trim_gauge: float
+    speed: float
+    description: str = ""
+    _kf: KalmanFilter = field(repr=False, default=None)
+
+    def __post_init__(self):
+        kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS), dim_u=2)
+        kf.F, kf.B, kf.H, kf.Q, kf.R = self.F, self.B, self.H, self.Q, self.R
+        object.__setattr__(self, "_kf", kf)
+
+    @property
+    def rate_hz(self) -> float:
+        return 1.0 / self.dt
+
+    def initial_state(self) -> KalmanState:
+        """Zero deviation from the trim point, with the stationary covariance."""
+        return KalmanState(np.zeros(len(STATES)), self.P0.copy())
+
+    def step(self, state: KalmanState, measurement: DepthSensors, command: PlaneCommand):
+        """One predict (with the planes ordered over the last period) and one update.
+
+        Returns (new state, low-frequency DepthMeasurement for the autopilot). Inputs are
+        not modified; the filterpy object is scratch, loaded from ``state`` every call.
+        """
+        kf = self._kf
+        kf.x = state.x.reshape(-1, 1).copy()
+        kf.P = state.P.copy()
+        u = np.array([[command.delta_s - self.trim_delta_s], [command.delta_b - self.trim_delta_b]])
+        kf.predict(u=u)
+        z = np.array([[measurement.gauge - self.trim_gauge], [measurement.theta - self.trim_theta],
+                      [measurement.q]])
+        kf.update(z)
+        x = kf.x.reshape(-1).copy()
+        nis = float((kf.y.T @ kf.SI @ kf.y).item())
+        new = KalmanState(x, kf.P.copy(), nis)
+        return new, self.estimate(new, measurement.speed)
+
+    def estimate(self, state: KalmanState, speed: float) -> DepthMeasurement:
+        """The low-frequency estimate as the autopilot's measurement."""
+        w, q, z, th = state.x[:4]
+        theta = self.trim_theta + th
+        depth = self.trim_depth + z
+        depth_rate = w * math.cos(theta) - speed * math.sin(theta)
+        return DepthMeasurement(depth, depth_rate, theta, q, speed)
+
+    def wave_estimate(self, state: KalmanState) -> tuple[float, float]:
+        """(wave part of the gauge reading [m], wave part of pitch [rad])."""
+        return float(state.x[STATES.index("xi_z")]), float(state.x[STATES.index("xi_t")])
+
+    def bias_estimate(self, state: KalmanState) -> float:
+        """Heave-acceleration bias [m/s^2] (negative: pulled toward the surface)."""
+        return float(state.x[STATES.index("b")])
+
+    # --- analysis ----------------------------------------------------------------------------
+    def steady_state_gain(self, iterations: int = 5000) -> np.ndarray:
+        """Kalman gain K (9, 3) after the covariance has converged (filterpy iterations)."""
+        kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS))
+        kf.F, kf.H, kf.Q, kf.R = self.F, self.H, self.Q, self.R
+        kf.P = self.P0.copy()
+        for _ in range(iterations):
+            kf.predict()
+            kf.update(np.zeros((3, 1)))
+        return kf.K.copy()
+
+    def depth_response(self, omega) -> np.ndarray:
+        """|depth estimate / gauge reading| at frequencies omega [rad/s] (steady-state filter)."""
+        K = self.steady_state_gain()
+        n = len(STATES)
+        IKH = np.eye(n) - K @ self.H
+        Fc = self.F @ IKH
+        col = MEASUREMENTS.index("gauge")
+        iz = STATES.index("z")
+        out = []
+        for w in np.atleast_1d(omega):
+            zz = np.exp(1j * w * self.dt)
+            G = IKH @ np.linalg.solve(zz * np.eye(n) - Fc, self.F @ K) + K
+            out.append(abs(G[iz, col]))
+        return np.array(out)
+
+    def report(self) -> str:
+        K = self.steady_state_gain()
+        att = self.depth_response([self.omega0, 0.2 * self.omega0, 1e-4])
+        lines = [f"Kalman depth estimator ({self.description}), {self.rate_hz:g} Hz",
+                 "  estimates: low-frequency w, q, depth, pitch; heave bias b (suction, trim error); "
+                 "wave parts of the gauge and of pitch",
+                 f"  wave model: xi'' + 2 {self.damping:g} w0 xi' + w0^2 xi = noise, w0 = {self.omega0:.3f} rad/s "
+                 f"(T_e {2 * math.pi / self.omega0:.1f} s); sigma {self.wave_sigma_depth:.3f} m on the gauge, "
+                 f"{math.degrees(self.wave_sigma_pitch):.3f} deg on pitch",
+                 f"  bias random walk {self.bias_sigma_rate:.2e} m/s^2/sqrt(s)",
+                 "  steady-state gains K (rows: states; columns: gauge, theta, q):"]
+        for name, row in zip(STATES, K):
+            lines.append(f"    {name:<9} " + "  ".join(f"{v:+.4g}" for v in row))
+        lines += [f"  depth estimate per gauge reading: {20 * math.log10(att[0]):+.1f} dB at w0, "
+                  f"{20 * math.log10(att[1]):+.1f} dB at w0/5, {20 * math.log10(att[2]):+.2f} dB at low frequency"]
+        return "\n".join(lines)
+
+
+def _wave_pitch_sigma(vert, seaway, speed: float, depth: float, omega0: float) -> float:
+    """Pitch RMS from the first-order wave pitch moment through the linear pitch response at w0."""
+    boat = vert.boat
+    loads = WaveLoads(seaway, boat)
+    t = np.arange(0.0, 1200.0, 1.0)
+    x = np.zeros((len(t), 12))
+    psi = seaway.boat_heading
+    x[:, 0], x[:, 6], x[:, 7], x[:, 8], x[:, 11] = speed, speed * t * math.cos(psi), speed * t * math.sin(psi), depth, psi
+    M = np.array([loads(ti, xi)[0][4] for ti, xi in zip(t, x)])
+    M_rms = float(np.std(M))
+    Minv = np.linalg.inv(build_model(boat).M)
+    A = vert.A()
+    E = np.array([Minv[2, 4], Minv[4, 4], 0.0, 0.0])        # pitch moment into (w, q, z, theta)
+    ith = vert.states.index("theta")
+    G = np.linalg.solve(1j * omega0 * np.eye(4) - A, E)[ith]
+    return abs(G) * M_rms
+
+
+def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: float = 0.1,
+           heading_deg: float = 180.0, seaway: Seaway | None = None, gauge: DepthGauge | None = None,
+           imu: InertialUnit | None = None, damping: float = 0.1, bias_time_s: float = 60.0,
+           model_noise: float = 1e-3) -> KalmanDepthEstimator:
+    """Design the Kalman depth estimator on the vertical-plane linear model.
+
+    Parameters
+    ----------
+    vert : LinearModel
+        ``lin.vertical()``: its trim gives the depth and, by default, the speed.
+    sea_state : int, optional
+        Design sea state (NATO/Bales); or give ``seaway``.
+    speed_kn : float, optional
+        Speed for the encounter frequency [kn] (default: the trim speed).
+    dt : float
+        Filter period [s].
+    heading_deg : float
+        Encounter heading (180 head seas).
+    damping : float
+        Relative damping lambda of the wave models.
+    bias_time_s : float
+        Time over which the bias may change by the expected suction acceleration [s].
+    model_noise : float
+        Process noise on w' and q' [m/s^2, rad/s^2 per sqrt(s)] for model error.
+    """
+    if vert.states != ("w", "q", "z", "theta"):
+        vert = vert.vertical()
+    boat = vert.boat
+    tp = vert.trim
+    speed = tp.speed if speed_kn is None else speed_kn * KNOT
+    depth = tp.depth
+    sea = seaway or Seaway.from_sea_state(sea_state, heading_deg=heading_deg, seed=0)
+    gauge = gauge or DepthGauge(boat)
+    imu = imu or InertialUnit()
+    omega_p = 2 * math.pi / sea.Tp
+    omega0 = max(encounter_frequency(omega_p, speed, sea.heading), 0.2)
+    sigma_z = max(sea.expected_pressure_head_rms(depth), 1e-3)
+    sigma_t = max(_wave_pitch_sigma(vert, sea, speed, depth, omega0), 1e-5)
+    # suction acceleration scale: closed-form mean force over the heave mass
+    heave_mass = build_model(boat).M[2, 2]
+    b_scale = max(sea.mean_suction(boat.displacement_m3, depth, boat.rho) / heave_mass, 1e-4)
+    bias_rate = b_scale / math.sqrt(bias_time_s)
+
+    A4 = vert.A()
+    B4 = np.asarray(vert.ss.B)
+    n = len(STATES)
+    A = np.zeros((n, n))
+    A[:4, :4] = A4
+    A[0, 4] = 1.0                                      # bias enters w'
+    for i0 in (5, 7):
+        A[i0, i0 + 1] = 1.0
+        A[i0 + 1, i0] = -omega0 ** 2
+        A[i0 + 1, i0 + 1] = -2 * damping * omega0
+    Bc = np.zeros((n, 2))
+    Bc[:4] = B4
+    q_wave = lambda s: 4 * damping * omega0 ** 3 * s ** 2  # noqa: E731  stationary variance s^2
+    Gn = np.diag(np.sqrt([model_noise ** 2, model_noise ** 2, 0.0, 0.0, bias_rate ** 2, 0.0,
+                          q_wave(sigma_z), 0.0, q_wave(sigma_t)]))
+    F, Qd = van_loan_discretization(A, Gn, dt)
+    _, Bd = _zoh(A, Bc, dt)
+    x_g = boat.geometry.depth_gauge.x
+    H = np.zeros((3, n))
+    H[0, 2], H[0, 3], H[0, 5] = 1.0, -x_g * math.cos(tp.value("theta")), 1.0
+    H[1, 3], H[1, 7] = 1.0, 1.0
+    H[2, 1], H[2, 8] = 1.0, 1.0
+    R = np.diag([gauge.noise_m ** 2 + gauge.quantisation_m ** 2 / 12, imu.angle_noise_rad ** 2,
+                 imu.rate_noise_rad_s ** 2])
+    P0 = np.diag([0.1 ** 2, math.radians(0.2) ** 2, 1.0, math.radians(1.0) ** 2, (3 * b_scale) ** 2,
+                  sigma_z ** 2, (omega0 * sigma_z) ** 2, sigma_t ** 2, (omega0 * sigma_t) ** 2])
+    desc = (f"{boat.name}, {speed / KNOT:.1f} kn at {depth:.1f} m, {sea.describe()}")
+    return KalmanDepthEstimator(
+        F=F, B=Bd, H=H, Q=Qd, R=R, P0=P0, dt=dt, omega0=omega0, damping=damping,
+        wave_sigma_depth=sigma_z, wave_sigma_pitch=sigma_t, bias_sigma_rate=bias_rate,
+        trim_depth=depth, trim_theta=tp.value("theta"), trim_delta_s=tp.value("delta_s"),
+        trim_delta_b=tp.value("delta_b"),
+        trim_gauge=float(gauge.still_water_depth(tp.x)), speed=speed, description=desc)
+
+
+# --- the alternatives -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SimpleFilterState:
+    """State of the no-filter and notch estimators: biquad memories and the last depth."""
+
+    notch: tuple = ()            # per channel (x1, x2, y1, y2)
+    depth: float = math.nan      # last depth [m] for the derivative
+    rate: float = 0.0            # filtered depth rate [m/s]
+
+
+def _biquad(omega0: float, zeta: float, dt: float):
+    """Discrete notch (s^2 + 2 zeta w0 s + w0^2) / (s^2 + 2 w0 s + w0^2), bilinear with prewarp."""
+    c = omega0 / math.tan(omega0 * dt / 2)
+    a0 = c * c + 2 * omega0 * c + omega0 ** 2
+    b = np.array([c * c + 2 * zeta * omega0 * c + omega0 ** 2, 2 * (omega0 ** 2 - c * c),
+                  c * c - 2 * zeta * omega0 * c + omega0 ** 2]) / a0
+    a = np.array([1.0, 2 * (omega0 ** 2 - c * c) / a0, (c * c - 2 * omega0 * c + omega0 ** 2) / a0])
+    return b, a
+
+
+@dataclass(frozen=True)
+class NotchFilter:
+    """Notch at the encounter frequency on gauge, pitch and pitch rate; depth rate by a
+    filtered derivative of the notched depth (time constant ``rate_time_constant``)."""
+
+    dt: float
+    omega0: float
+    zeta: float
+    gauge_x: float              # gauge position forward of the reference point [m]
+    gauge_z: float              # gauge position below the reference point [m]
+    rate_time_constant: float = 2.0
+    enabled: bool = True        # False: the no-filter alternative
+
+    @property
+    def rate_hz(self) -> float:
+        return 1.0 / self.dt
+
+    def initial_state(self) -> SimpleFilterState:
+        return SimpleFilterState(notch=((math.nan,) * 4,) * 3)
+
+    def _notch(self, mem, value):
+        if not self.enabled:
+            return mem, value
+        b, a = _biquad(self.omega0, self.zeta, self.dt)
+        x1, x2, y1, y2 = mem
+        if math.isnan(x1):       # start at rest on the first reading
+            x1 = x2 = y1 = y2 = value
+        y = b[0] * value + b[1] * x1 + b[2] * x2 - a[1] * y1 - a[2] * y2
+        return (value, x1, y, y1), y
+
+    def step(self, state: SimpleFilterState, measurement: DepthSensors, command: PlaneCommand):
+        mems = list(state.notch)
+        mems[0], gauge = self._notch(mems[0], measurement.gauge)
+        mems[1], theta = self._notch(mems[1], measurement.theta)
+        mems[2], q = self._notch(mems[2], measurement.q)
+        depth = gauge + self.gauge_x * math.sin(theta) - self.gauge_z * math.cos(theta)
+        if math.isnan(state.depth):
+            rate = 0.0
+        else:
+            a = self.dt / (self.rate_time_constant + self.dt)
+            rate = state.rate + a * ((depth - state.depth) / self.dt - state.rate)
+        new = SimpleFilterState(tuple(mems), depth, rate)
+        return new, DepthMeasurement(depth, rate, theta, q, measurement.speed)
+
+    def depth_response(self, omega) -> np.ndarray:
+        """|h(j w)| of the notch (1 when disabled)."""
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        if not self.enabled:
+            return np.ones_like(w)
+        s = 1j * w
+        w0, z = self.omega0, self.zeta
+        return np.abs((s * s + 2 * z * w0 * s + w0 ** 2) / (s * s + 2 * w0 * s + w0 ** 2))
+
+    def report(self) -> str:
+        if not self.enabled:
+            return "no filter: raw gauge depth (lever arm removed), pitch and pitch rate"
+        return (f"notch filter at {self.omega0:.3f} rad/s (zeta {self.zeta:g}) on gauge, pitch and q; "
+                f"{20 * math.log10(self.depth_response([self.omega0])[0] + 1e-300):.0f} dB at the centre")
+
+
+def design_notch(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: float = 0.1,
+                 heading_deg: float = 180.0, seaway: Seaway | None = None, zeta: float = 0.1) -> NotchFilter:
+    """A notch estimator centred on the expected encounter frequency."""
+    boat = vert.boat
+    speed = vert.trim.speed if speed_kn is None else speed_kn * KNOT
+    sea = seaway or Seaway.from_sea_state(sea_state, heading_deg=heading_deg, seed=0)
+    omega0 = max(encounter_frequency(2 * math.pi / sea.Tp, speed, sea.heading), 0.2)
+    g = boat.geometry.depth_gauge
+    return NotchFilter(dt=dt, omega0=omega0, zeta=zeta, gauge_x=g.x, gauge_z=g.z)
+
+
+def no_filter(vert, dt: float = 0.1) -> NotchFilter:
+    """Raw readings (the comparison case): depth from the gauge with the lever arm removed."""
+    g = vert.boat.geometry.depth_gauge
+    return NotchFilter(dt=dt, omega0=1.0, zeta=1.0, gauge_x=g.x, gauge_z=g.z, enabled=False)

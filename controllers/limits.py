@@ -1,0 +1,31 @@
+"""Actuator awareness for controllers: ordered angles limited in angle and rate.
+
+The controller limits its own orders so that what it asks for is achievable,
+and uses the limited order for anti-windup; the plant's actuator model (lag,
+jams) is a separate sub-model on the plant side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SurfaceLimits:
+    """Angle and rate limit of one control surface [rad, rad/s]."""
+
+    max_angle: float
+    max_rate: float
+
+    def apply(self, order: float, previous: float, dt: float) -> float:
+        """Clip ``order`` to +-max_angle and to max_rate * dt from ``previous``."""
+        step = self.max_rate * dt
+        limited = min(max(order, previous - step), previous + step)
+        return float(np.clip(limited, -self.max_angle, self.max_angle))
+
+
+def surface_limits(boat, name: str) -> SurfaceLimits:
+    """The boat file's limits for 'delta_s', 'delta_b' or 'delta_r'."""
+    return SurfaceLimits(boat.limits.plane_max()[name], boat.limits.plane_rate()[name])
