@@ -3,7 +3,10 @@
 Both act on heading error e = wrap(psi - psi_ref) (so a 350 deg -> 10 deg order
 turns 20 deg to starboard, not 340 to port), yaw rate r and the integral of e:
 
-    delta_r = delta_r0 - (k_p e + k_d r + k_i int e)
+    delta_r = delta_r0 - (k_p e + k_d (r - r_ref) + k_i int e)
+
+where the reference psi_ref turns toward a new order at ``turn_rate`` (0.5 deg/s by
+default) with r_ref its rate, so a large course change is a steady turn, not a step.
 
 Gains come from the first-order Nomoto model T r' + r = K delta_r fitted to the
 (v, r) subsystem of the linear model (K its steady gain, T = T1 + T2 - T3). For
@@ -23,7 +26,7 @@ import numpy as np
 
 from . import analysis
 from .limits import SurfaceLimits, surface_limits
-from .signals import CourseMeasurement, CourseReference
+from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
 STATES = ("v", "r", "psi", "p", "phi")
 
@@ -35,10 +38,12 @@ def wrap(a: float) -> float:
 
 @dataclass(frozen=True)
 class CourseAutopilotState:
-    """Run-time state: heading-error integral [rad s] and the last limited rudder order [rad]."""
+    """Run-time state: heading-error integral [rad s], the last limited rudder order [rad] and
+    the heading reference [rad] turning toward the order (nan until the first step)."""
 
     integral: float = 0.0
     delta_r: float = 0.0
+    reference: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -78,22 +83,33 @@ class CourseAutopilot:
     rudder: SurfaceLimits
     integral_limit: float
     nomoto: NomotoModel
+    turn_rate: float             # the reference turns toward a new order at this rate [rad/s]
     A: np.ndarray = field(repr=False)
     B: np.ndarray = field(repr=False)
     name: str = ""
 
     def initial_state(self) -> CourseAutopilotState:
-        return CourseAutopilotState(0.0, self.trim_delta_r)
+        return CourseAutopilotState(0.0, self.trim_delta_r, math.nan)
+
+    def _reference(self, state: CourseAutopilotState, order: float) -> tuple[float, float]:
+        """(reference heading, reference yaw rate): a new order is turned to at ``turn_rate``."""
+        if math.isnan(state.reference) or self.turn_rate <= 0:
+            return order, 0.0
+        gap = wrap(order - state.reference)
+        step = max(-self.turn_rate * self.dt, min(self.turn_rate * self.dt, gap))
+        return wrap(state.reference + step), step / self.dt
 
     def step(self, state: CourseAutopilotState, measurement: CourseMeasurement,
              reference: CourseReference):
-        e = wrap(measurement.psi - reference.psi)
-        order = self.trim_delta_r - (self.k_p * e + self.k_d * measurement.r + self.k_i * state.integral)
+        ref, ref_rate = self._reference(state, reference.psi)
+        e = wrap(measurement.psi - ref)
+        order = self.trim_delta_r - (self.k_p * e + self.k_d * (measurement.r - ref_rate)
+                                     + self.k_i * state.integral)
         limited = self.rudder.apply(order, state.delta_r, self.dt)
         integral = state.integral
         if abs(limited) < self.rudder.max_angle - 1e-12:
             integral = float(np.clip(integral + e * self.dt, -self.integral_limit, self.integral_limit))
-        return CourseAutopilotState(integral, limited), limited
+        return CourseAutopilotState(integral, limited, ref), limited
 
     def linear_gain(self) -> np.ndarray:
         """K (1, 6) on [v, r, psi_err, p, phi, int e]."""
@@ -150,16 +166,17 @@ def _read_only(a) -> np.ndarray:
     return a
 
 
-def _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, name) -> CourseAutopilot:
+def _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, name, turn_rate) -> CourseAutopilot:
     ro = _read_only
-    return CourseAutopilot(k_p=float(k_p), k_d=float(k_d), k_i=float(k_i),
+    return CourseAutopilot(k_p=float(k_p), k_d=float(k_d), k_i=float(k_i), turn_rate=turn_rate,
                            trim_delta_r=sub.trim.value("delta_r"), speed=sub.trim.speed, dt=dt,
                            rudder=surface_limits(sub.boat, "delta_r"), integral_limit=integral_limit,
                            nomoto=model, A=ro(A), B=ro(B), name=name)
 
 
 def design_pid(horiz, bandwidth_rad_s: float = 0.03, damping: float = 0.8, integral_ratio: float = 0.25,
-               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100) -> CourseAutopilot:
+               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100,
+               turn_rate_deg_s: float = 0.5) -> CourseAutopilot:
     """Heading PID by pole placement on the Nomoto model: poles at omega (damping) and integral_ratio omega."""
     sub, A, B = _horizontal_matrices(horiz)
     model = nomoto(sub)
@@ -171,12 +188,13 @@ def design_pid(horiz, bandwidth_rad_s: float = 0.03, damping: float = 0.8, integ
     k_d = (c2 * T - 1.0) / K
     k_p = c1 * T / K
     k_i = c0 * T / K
-    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "pid")
+    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "pid", math.radians(turn_rate_deg_s))
 
 
 def design_lqr(horiz, q_heading: float = 1 / math.radians(2.0) ** 2, q_r: float = 1 / math.radians(0.5) ** 2,
                q_integral: float = 1 / (math.radians(2.0) * 60) ** 2, r_rudder: float = 1 / math.radians(2.0) ** 2,
-               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100) -> CourseAutopilot:
+               dt: float = 0.1, integral_limit: float = math.radians(30.0) * 100,
+               turn_rate_deg_s: float = 0.5) -> CourseAutopilot:
     """Discrete LQR on the Nomoto states (r, e, int e)."""
     sub, A, B = _horizontal_matrices(horiz)
     model = nomoto(sub)
@@ -185,4 +203,4 @@ def design_lqr(horiz, q_heading: float = 1 / math.radians(2.0) ** 2, q_r: float 
     sysd = ct.c2d(ct.ss(An, Bn, np.eye(3), 0), dt)
     Kd, _, _ = ct.dlqr(sysd.A, sysd.B, np.diag([q_r, q_heading, q_integral]), np.array([[r_rudder]]))
     k_d, k_p, k_i = Kd[0]
-    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "lqr")
+    return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "lqr", math.radians(turn_rate_deg_s))

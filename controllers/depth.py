@@ -36,7 +36,7 @@ import scipy.optimize
 
 from . import analysis
 from .limits import SurfaceLimits, surface_limits
-from .signals import DepthMeasurement, DepthReference, PlaneCommand
+from subsim_ctrl.signals import DepthMeasurement, DepthReference, PlaneCommand
 
 STATES = ("w", "q", "z", "theta")
 INPUTS = ("delta_s", "delta_b")
@@ -176,9 +176,15 @@ class _Common:
 
 @dataclass(frozen=True)
 class LQRDepthAutopilot(_Common):
-    """LQR with integral action; orders = trim - K [w, q, z - z_ref, theta - theta0, int e]."""
+    """LQR with integral action; orders = trim - K [w, q, z - z_ref, theta - theta0, int e] - K_b b.
+
+    K_b is the disturbance feedforward of the estimated heave bias b (suction, trim error):
+    the plane deflections that cancel b in the heave and pitch equations at once (least
+    squares with one plane), so the integrator need not wait for a depth error.
+    """
 
     K: np.ndarray = field(default=None, repr=False)
+    K_b: np.ndarray = field(default=None, repr=False)
 
     def linear_gain(self) -> np.ndarray:
         return np.asarray(self.K)
@@ -191,7 +197,7 @@ class LQRDepthAutopilot(_Common):
         dtheta = m.theta - self.trim_theta
         w = m.depth_rate + m.speed * math.sin(m.theta)    # from z' = w cos(theta) - u sin(theta)
         x = np.array([w, m.q, error, dtheta, state.integral])
-        u = -self.K @ x
+        u = -self.K @ x - self.K_b * m.heave_bias
         return self._finish(state, self.trim_delta_s + u[0], self.trim_delta_b + u[1], error, ref)
 
 
@@ -250,11 +256,11 @@ def _common(vert, A, B, dt, integral_limit, reference_time_constant, name):
                 A=_read_only(A), B=_read_only(B), name=name)
 
 
-def design_lqr(vert, q_depth: float = 1.0, q_theta: float = 1 / math.radians(2.0) ** 2,
+def design_lqr(vert, q_depth: float = 4.0, q_theta: float = 1 / math.radians(2.0) ** 2,
                q_w: float = 1 / 0.2 ** 2, q_q: float = 1 / math.radians(0.5) ** 2,
-               q_integral: float = 1 / 100.0 ** 2, r_planes: float = 1 / math.radians(5.0) ** 2,
+               q_integral: float = 1 / 50.0 ** 2, r_planes: float = 1 / math.radians(5.0) ** 2,
                dt: float = 0.1, integral_limit: float = 500.0,
-               reference_time_constant: float = 20.0) -> LQRDepthAutopilot:
+               reference_time_constant: float = 20.0, bias_feedforward: bool = False) -> LQRDepthAutopilot:
     """LQR depth autopilot with integral action on the vertical-plane model.
 
     Parameters
@@ -270,6 +276,8 @@ def design_lqr(vert, q_depth: float = 1.0, q_theta: float = 1 / math.radians(2.0
         Sample period [s]; the gain is the discrete-time LQR of the ZOH model.
     reference_time_constant : float
         First-order filter on the depth order [s] (0 for none).
+    bias_feedforward : bool
+        Cancel the estimator's heave bias with the planes (K_b).
     """
     sub, A, B = _vertical_matrices(vert)
     bow = _has_bow_planes(sub)
@@ -282,8 +290,13 @@ def design_lqr(vert, q_depth: float = 1.0, q_theta: float = 1 / math.radians(2.0
     Kd, _, _ = ct.dlqr(sysd.A, sysd.B, Q, R)
     K = np.zeros((2, 5))
     K[:Kd.shape[0]] = Kd
-    return LQRDepthAutopilot(K=_read_only(K), **_common(sub, A, B, dt, integral_limit,
-                                                        reference_time_constant, "lqr"))
+    K_b = np.zeros(2)
+    if bias_feedforward:
+        iw, iq = STATES.index("w"), STATES.index("q")
+        Bwq = B[[iw, iq]][:, :2 if bow else 1]
+        K_b[:Bwq.shape[1]] = np.linalg.lstsq(Bwq, np.array([1.0, 0.0]), rcond=None)[0]
+    return LQRDepthAutopilot(K=_read_only(K), K_b=_read_only(K_b),
+                             **_common(sub, A, B, dt, integral_limit, reference_time_constant, "lqr"))
 
 
 def _place_pitch_loop(A, B, w_th: float, damping: float, start) -> tuple[float, float]:

@@ -37,7 +37,7 @@ from subsim_ctrl.seaway import Seaway
 from subsim_ctrl.seaway.loads import WaveLoads
 from subsim_ctrl.sensors import DepthGauge, InertialUnit
 
-from .signals import DepthMeasurement, DepthSensors, PlaneCommand
+from subsim_ctrl.signals import DepthMeasurement, DepthSensors, PlaneCommand
 
 STATES = ("w", "q", "z", "theta", "b", "xi_z", "xi_z_dot", "xi_t", "xi_t_dot")
 MEASUREMENTS = ("gauge", "theta", "q")
@@ -88,12 +88,19 @@ class KalmanDepthEstimator:
     trim_gauge: float
     speed: float
     description: str = ""
+    steady_state: bool = False    # True: constant gain K (converged filterpy covariance)
     _kf: KalmanFilter = field(repr=False, default=None)
+    _K: np.ndarray = field(repr=False, default=None)
+    _SI: np.ndarray = field(repr=False, default=None)
 
     def __post_init__(self):
         kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS), dim_u=2)
         kf.F, kf.B, kf.H, kf.Q, kf.R = self.F, self.B, self.H, self.Q, self.R
         object.__setattr__(self, "_kf", kf)
+        if self.steady_state:
+            K, P_prior = self._converge()
+            object.__setattr__(self, "_K", K)
+            object.__setattr__(self, "_SI", np.linalg.inv(self.H @ P_prior @ self.H.T + self.R))
 
     @property
     def rate_hz(self) -> float:
@@ -109,14 +116,18 @@ class KalmanDepthEstimator:
         Returns (new state, low-frequency DepthMeasurement for the autopilot). Inputs are
         not modified; the filterpy object is scratch, loaded from ``state`` every call.
         """
+        u = np.array([command.delta_s - self.trim_delta_s, command.delta_b - self.trim_delta_b])
+        z = np.array([measurement.gauge - self.trim_gauge, measurement.theta - self.trim_theta, measurement.q])
+        if self.steady_state:
+            x_prior = self.F @ state.x + self.B @ u
+            y = z - self.H @ x_prior
+            new = KalmanState(x_prior + self._K @ y, state.P, float(y @ self._SI @ y))
+            return new, self.estimate(new, measurement.speed)
         kf = self._kf
         kf.x = state.x.reshape(-1, 1).copy()
         kf.P = state.P.copy()
-        u = np.array([[command.delta_s - self.trim_delta_s], [command.delta_b - self.trim_delta_b]])
-        kf.predict(u=u)
-        z = np.array([[measurement.gauge - self.trim_gauge], [measurement.theta - self.trim_theta],
-                      [measurement.q]])
-        kf.update(z)
+        kf.predict(u=u.reshape(-1, 1))
+        kf.update(z.reshape(-1, 1))
         x = kf.x.reshape(-1).copy()
         nis = float((kf.y.T @ kf.SI @ kf.y).item())
         new = KalmanState(x, kf.P.copy(), nis)
@@ -128,7 +139,7 @@ class KalmanDepthEstimator:
         theta = self.trim_theta + th
         depth = self.trim_depth + z
         depth_rate = w * math.cos(theta) - speed * math.sin(theta)
-        return DepthMeasurement(depth, depth_rate, theta, q, speed)
+        return DepthMeasurement(depth, depth_rate, theta, q, speed, float(state.x[STATES.index("b")]))
 
     def wave_estimate(self, state: KalmanState) -> tuple[float, float]:
         """(wave part of the gauge reading [m], wave part of pitch [rad])."""
@@ -139,15 +150,19 @@ class KalmanDepthEstimator:
         return float(state.x[STATES.index("b")])
 
     # --- analysis ----------------------------------------------------------------------------
-    def steady_state_gain(self, iterations: int = 5000) -> np.ndarray:
-        """Kalman gain K (9, 3) after the covariance has converged (filterpy iterations)."""
+    def _converge(self, iterations: int = 5000):
+        """(K, P_prior) after the filterpy covariance recursion has converged."""
         kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS))
         kf.F, kf.H, kf.Q, kf.R = self.F, self.H, self.Q, self.R
         kf.P = self.P0.copy()
         for _ in range(iterations):
             kf.predict()
             kf.update(np.zeros((3, 1)))
-        return kf.K.copy()
+        return kf.K.copy(), kf.P_prior.copy()
+
+    def steady_state_gain(self, iterations: int = 5000) -> np.ndarray:
+        """Kalman gain K (9, 3) after the covariance has converged (filterpy iterations)."""
+        return self._converge(iterations)[0]
 
     def depth_response(self, omega) -> np.ndarray:
         """|depth estimate / gauge reading| at frequencies omega [rad/s] (steady-state filter)."""
@@ -167,13 +182,14 @@ class KalmanDepthEstimator:
     def report(self) -> str:
         K = self.steady_state_gain()
         att = self.depth_response([self.omega0, 0.2 * self.omega0, 1e-4])
-        lines = [f"Kalman depth estimator ({self.description}), {self.rate_hz:g} Hz",
+        mode = "steady-state gain" if self.steady_state else "covariance propagated every step"
+        lines = [f"Kalman depth estimator ({self.description}), {self.rate_hz:g} Hz, {mode}",
                  "  estimates: low-frequency w, q, depth, pitch; heave bias b (suction, trim error); "
                  "wave parts of the gauge and of pitch",
                  f"  wave model: xi'' + 2 {self.damping:g} w0 xi' + w0^2 xi = noise, w0 = {self.omega0:.3f} rad/s "
                  f"(T_e {2 * math.pi / self.omega0:.1f} s); sigma {self.wave_sigma_depth:.3f} m on the gauge, "
                  f"{math.degrees(self.wave_sigma_pitch):.3f} deg on pitch",
-                 f"  bias random walk {self.bias_sigma_rate:.2e} m/s^2/sqrt(s)",
+                 f"  heave-bias random walk {self.bias_sigma_rate:.2e} m/s^2/sqrt(s)",
                  "  steady-state gains K (rows: states; columns: gauge, theta, q):"]
         for name, row in zip(STATES, K):
             lines.append(f"    {name:<9} " + "  ".join(f"{v:+.4g}" for v in row))
@@ -203,7 +219,7 @@ def _wave_pitch_sigma(vert, seaway, speed: float, depth: float, omega0: float) -
 def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: float = 0.1,
            heading_deg: float = 180.0, seaway: Seaway | None = None, gauge: DepthGauge | None = None,
            imu: InertialUnit | None = None, damping: float = 0.1, bias_time_s: float = 60.0,
-           model_noise: float = 1e-3) -> KalmanDepthEstimator:
+           model_noise: float = 1e-3, steady_state: bool = False) -> KalmanDepthEstimator:
     """Design the Kalman depth estimator on the vertical-plane linear model.
 
     Parameters
@@ -224,6 +240,9 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
         Time over which the bias may change by the expected suction acceleration [s].
     model_noise : float
         Process noise on w' and q' [m/s^2, rad/s^2 per sqrt(s)] for model error.
+    steady_state : bool
+        Step with the constant gain of the converged filterpy recursion (the usual autopilot
+        implementation, and several times cheaper) instead of propagating P every step.
     """
     if vert.states != ("w", "q", "z", "theta"):
         vert = vert.vertical()
@@ -248,7 +267,7 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
     n = len(STATES)
     A = np.zeros((n, n))
     A[:4, :4] = A4
-    A[0, 4] = 1.0                                      # bias enters w'
+    A[0, 4] = 1.0                                      # heave bias enters w'
     for i0 in (5, 7):
         A[i0, i0 + 1] = 1.0
         A[i0 + 1, i0] = -omega0 ** 2
@@ -262,9 +281,9 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
     _, Bd = _zoh(A, Bc, dt)
     x_g = boat.geometry.depth_gauge.x
     H = np.zeros((3, n))
-    H[0, 2], H[0, 3], H[0, 5] = 1.0, -x_g * math.cos(tp.value("theta")), 1.0
-    H[1, 3], H[1, 7] = 1.0, 1.0
-    H[2, 1], H[2, 8] = 1.0, 1.0
+    H[0, 2], H[0, 3], H[0, STATES.index("xi_z")] = 1.0, -x_g * math.cos(tp.value("theta")), 1.0
+    H[1, 3], H[1, STATES.index("xi_t")] = 1.0, 1.0
+    H[2, 1], H[2, STATES.index("xi_t_dot")] = 1.0, 1.0
     R = np.diag([gauge.noise_m ** 2 + gauge.quantisation_m ** 2 / 12, imu.angle_noise_rad ** 2,
                  imu.rate_noise_rad_s ** 2])
     P0 = np.diag([0.1 ** 2, math.radians(0.2) ** 2, 1.0, math.radians(1.0) ** 2, (3 * b_scale) ** 2,
@@ -275,7 +294,8 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
         wave_sigma_depth=sigma_z, wave_sigma_pitch=sigma_t, bias_sigma_rate=bias_rate,
         trim_depth=depth, trim_theta=tp.value("theta"), trim_delta_s=tp.value("delta_s"),
         trim_delta_b=tp.value("delta_b"),
-        trim_gauge=float(gauge.still_water_depth(tp.x)), speed=speed, description=desc)
+        trim_gauge=float(gauge.still_water_depth(tp.x)), speed=speed, description=desc,
+        steady_state=steady_state)
 
 
 # --- the alternatives -------------------------------------------------------------------------

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 
 @dataclass(frozen=True)
 class SurfaceLimits:
@@ -23,7 +21,7 @@ class SurfaceLimits:
         """Clip ``order`` to +-max_angle and to max_rate * dt from ``previous``."""
         step = self.max_rate * dt
         limited = min(max(order, previous - step), previous + step)
-        return float(np.clip(limited, -self.max_angle, self.max_angle))
+        return float(min(max(limited, -self.max_angle), self.max_angle))
 
 
 def surface_limits(boat, name: str) -> SurfaceLimits:

@@ -138,6 +138,105 @@ def _cmd_design(args) -> int:
     return 0
 
 
+class _Progress:
+    """A one-line progress bar on stderr for runs that take more than a couple of seconds."""
+
+    def __init__(self, label: str, quiet: bool):
+        import time
+
+        self.label, self.quiet, self.start, self.shown = label, quiet, time.perf_counter(), False
+        self._time = time
+
+    def __call__(self, fraction: float) -> None:
+        if self.quiet:
+            return
+        elapsed = self._time.perf_counter() - self.start
+        if elapsed < 2.0 and not (fraction >= 1.0 and self.shown):
+            return
+        eta = elapsed * (1 - fraction) / fraction if fraction > 0 else float("nan")
+        bar = "#" * int(30 * fraction)
+        print(f"\r{self.label} [{bar:<30}] {100 * fraction:5.1f} %  {elapsed:5.1f} s, ~{eta:4.0f} s left",
+              end="", file=sys.stderr, flush=True)
+        self.shown = True
+        if fraction >= 1.0:
+            print(file=sys.stderr)
+
+
+def _scenario_from_args(args):
+    from .simulation.scenario import load_scenario, parse_recovery
+
+    s = load_scenario(args.scenario)
+    changes = {}
+    if args.boat is not None:
+        changes["boat"] = args.boat
+    if args.sea_state is not None:
+        changes["sea_state"] = args.sea_state
+    if args.heading_deg is not None:
+        changes["sea_heading"] = math.radians(args.heading_deg)
+    if args.speed_kn is not None:
+        changes["speed"] = args.speed_kn * KNOT
+    if args.depth is not None:
+        changes["depth"] = args.depth
+    if args.duration is not None:
+        changes["duration"] = args.duration
+    if args.seed is not None:
+        changes["seed"] = args.seed
+    if args.estimator is not None:
+        changes["estimator"] = args.estimator
+    if args.autopilot is not None:
+        changes["depth_autopilot"] = args.autopilot
+    if args.jam_deg is not None or args.at is not None:
+        jams = list(s.jams) or [dict(surface="delta_s", angle=math.radians(25.0), time=60.0)]
+        first = dict(jams[0])
+        if args.jam_deg is not None:
+            first["angle"] = math.radians(args.jam_deg)
+        if args.at is not None:
+            first["time"] = args.at
+        changes["jams"] = (first,) + tuple(jams[1:])
+    if args.recovery is not None:
+        changes["recovery"] = () if args.recovery in ("", "none") else parse_recovery(args.recovery)
+    return s.replace(**changes)
+
+
+def _cmd_run(args) -> int:
+    from controllers.for_scenario import design_for
+
+    from .recording import check_writable, write_run
+    from .simulation.metrics import metrics_table
+    from .simulation.simulator import seaway_for, simulate
+
+    scenario = _scenario_from_args(args)
+    out = check_writable(args.out or f"runs/{scenario.name}.rrd")      # fail before the run
+    model = build_model(load_boat(scenario.boat))
+    controllers = design_for(model, scenario)
+    timings: dict = {}
+    result = simulate(model, scenario, controllers, progress=_Progress(scenario.name, args.quiet), timings=timings)
+    path = write_run(result, out, seaway_for(scenario))
+    md = result.metadata
+    print(f"{scenario.name}: {md['boat']} at {md['speed_kn']:.1f} kn, {md['depth']:g} m, {md['sea']}; "
+          f"depth autopilot {md['depth_autopilot']}, estimator {md['estimator']}, seed {md['seed']}")
+    for e in result.events:
+        print(f"  event {e.time:7.1f} s  {e.kind}: {e.detail}")
+    print(metrics_table({scenario.name: result.metrics}))
+    print(f"\nrun log: {path}\nopen it with:  rerun {path}")
+    return 0
+
+
+def _cmd_review(args) -> int:
+    from .review import review_text
+
+    print(review_text(args.log, args.against))
+    return 0
+
+
+def _cmd_scenarios(args) -> int:
+    from .simulation.scenario import list_scenarios, load_scenario
+
+    for name in list_scenarios():
+        print(f"{name:<16} {load_scenario(name).description}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -176,6 +275,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--components", type=int, default=300)
     p.add_argument("--spreading", action="store_true", help="cos^2 spreading (short-crested)")
     p.set_defaults(func=_cmd_seaway)
+
+    p = sub.add_parser("run", help="run a scenario (built-in name or TOML file), print metrics, write a .rrd")
+    p.add_argument("scenario", help="built-in scenario name (see 'subsim scenarios') or a TOML file")
+    p.add_argument("--boat", default=None)
+    p.add_argument("--sea-state", type=int, default=None)
+    p.add_argument("--heading-deg", type=float, default=None, help="sea heading, 180 head seas")
+    p.add_argument("--speed-kn", type=float, default=None)
+    p.add_argument("--depth", type=float, default=None, help="m")
+    p.add_argument("--duration", type=float, default=None, help="s")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--estimator", choices=["kalman", "notch", "none"], default=None)
+    p.add_argument("--autopilot", choices=["lqr", "pid", "none"], default=None, help="depth autopilot")
+    p.add_argument("--jam-deg", type=float, default=None, help="stern-plane jam angle")
+    p.add_argument("--at", type=float, default=None, help="jam time [s]")
+    p.add_argument("--recovery", default=None, help="comma list of rudder, back-emergency, blow (or none)")
+    p.add_argument("--out", default=None, help="the .rrd to write (default runs/NAME.rrd)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("review", help="metrics recomputed from a run log, optionally against another")
+    p.add_argument("log")
+    p.add_argument("--against", default=None)
+    p.set_defaults(func=_cmd_review)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.set_defaults(func=_cmd_scenarios)
 
     p = sub.add_parser("design", help="design the default depth and course autopilots and the estimator")
     p.add_argument("boat", nargs="?", default="generic")

@@ -9,7 +9,6 @@ member and the first non-finite signal, and carries the trajectory so far.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -82,7 +81,10 @@ def _raise_non_finite(t: float, x_prev: np.ndarray, where: tuple[int, str], part
 
 
 class RK4:
-    """Classic fourth-order Runge-Kutta step on preallocated buffers.
+    """Classic fourth-order Runge-Kutta steps of a model over a batch.
+
+    The four stages run in one compiled call of the model's ``rk4_step`` (the same kernel as
+    its right-hand side), so a step allocates nothing in Python.
 
     Parameters
     ----------
@@ -94,9 +96,6 @@ class RK4:
     def __init__(self, model, batch_shape: tuple = ()):
         self.model = model
         self.batch_shape = tuple(batch_shape)
-        n = math.prod(self.batch_shape)
-        self._k = [np.empty((n, N_STATES)) for _ in range(4)]
-        self._tmp = np.empty(self.batch_shape + (N_STATES,))
 
     def step(self, t: float, x: np.ndarray, u: np.ndarray, dt: float,
              forcing: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
@@ -104,29 +103,8 @@ class RK4:
 
         Returns the new state (written into ``out`` if given). ``x`` is not modified.
         """
-        shape = self.batch_shape + (N_STATES,)
-        rhs = self.model.rhs
-        k1, k2, k3, k4 = self._k
-        tmp = self._tmp
-        k1 = rhs(t, x, u, forcing, out=k1).reshape(shape)
-        np.multiply(k1, 0.5 * dt, out=tmp)
-        tmp += x
-        k2 = rhs(t + 0.5 * dt, tmp, u, forcing, out=k2).reshape(shape)
-        np.multiply(k2, 0.5 * dt, out=tmp)
-        tmp += x
-        k3 = rhs(t + 0.5 * dt, tmp, u, forcing, out=k3).reshape(shape)
-        np.multiply(k3, dt, out=tmp)
-        tmp += x
-        k4 = rhs(t + dt, tmp, u, forcing, out=k4).reshape(shape)
-        if out is None:
-            out = np.empty(shape)
-        np.add(k2, k3, out=out)
-        out *= 2.0
-        out += k1
-        out += k4
-        out *= dt / 6.0
-        out += x
-        return out
+        out = np.empty(self.batch_shape + (N_STATES,)) if out is None else out
+        return self.model.rk4_step(x, u, forcing, dt, out)
 
 
 def simulate_rk4(model, x0, t_end: float, dt: float, inputs: InputSource,

@@ -17,6 +17,7 @@ from .layout import STATE_INDEX
 from .model.outputs import point_depth, point_position
 
 IMU_SIGNALS: tuple[str, ...] = ("phi", "theta", "psi", "p", "q", "r")
+_IMU_INDEX = [STATE_INDEX[n] for n in IMU_SIGNALS]
 
 
 def _quantise(value: np.ndarray, step: float) -> np.ndarray:
@@ -74,6 +75,9 @@ class DepthGauge:
 
     def read(self, t: float, x, seaway, rng: np.random.Generator) -> np.ndarray:
         """One reading [m] per boat of x (..., 12)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape == (12,):
+            return self._read_one(t, x, seaway, rng)
         depth = self.still_water_depth(x)
         if seaway is not None and seaway.n_components:
             depth = depth + self.wave_head(t, x, seaway)
@@ -81,6 +85,24 @@ class DepthGauge:
         if self.noise_m > 0:
             depth = depth + rng.normal(0.0, self.noise_m, np.shape(depth))
         return _quantise(depth, self.quantisation_m)
+
+
+    def _read_one(self, t: float, x: np.ndarray, seaway, rng) -> float:
+        """The one-boat case with scalar arithmetic (the simulator's inner loop)."""
+        px, py, pz = self.position
+        sph, cph = math.sin(x[9]), math.cos(x[9])
+        sth, cth = math.sin(x[10]), math.cos(x[10])
+        sps, cps = math.sin(x[11]), math.cos(x[11])
+        north = x[6] + px * cps * cth + py * (cps * sth * sph - sps * cph) + pz * (cps * sth * cph + sps * sph)
+        east = x[7] + px * sps * cth + py * (sps * sth * sph + cps * cph) + pz * (sps * sth * cph - cps * sph)
+        depth = x[8] - px * sth + py * cth * sph + pz * cth * cph
+        reading = depth + self.bias_m
+        if seaway is not None and seaway.n_components:
+            reading += seaway.point_head(t, north, east, depth, self.second_order)
+        if self.noise_m > 0:
+            reading += self.noise_m * rng.standard_normal()
+        q = self.quantisation_m
+        return round(reading / q) * q if q > 0 else reading
 
 
 @dataclass(frozen=True)
@@ -94,13 +116,15 @@ class InertialUnit:
     rate_noise_rad_s: float = math.radians(0.01)
     rate_hz: float = 10.0
 
+    @property
+    def _scale(self) -> np.ndarray:
+        return np.array([self.angle_noise_rad] * 3 + [self.rate_noise_rad_s] * 3)
+
     def read(self, x, rng: np.random.Generator) -> np.ndarray:
         """(..., 6) readings in ``IMU_SIGNALS`` order."""
         x = np.asarray(x, dtype=float)
-        true = np.stack([x[..., STATE_INDEX[n]] for n in IMU_SIGNALS], axis=-1)
-        noise = np.concatenate([rng.normal(0.0, self.angle_noise_rad, true.shape[:-1] + (3,)),
-                                rng.normal(0.0, self.rate_noise_rad_s, true.shape[:-1] + (3,))], axis=-1)
-        out = true + noise
+        true = x[..., _IMU_INDEX]
+        out = true + rng.standard_normal(true.shape) * self._scale
         out[..., 2] = wrap_angle(out[..., 2])
         return out
 
@@ -114,7 +138,7 @@ class SpeedLog:
 
     def read(self, x, rng: np.random.Generator) -> np.ndarray:
         u = np.asarray(x, dtype=float)[..., STATE_INDEX["u"]]
-        return u + rng.normal(0.0, self.noise_m_s, np.shape(u))
+        return u + self.noise_m_s * rng.standard_normal(np.shape(u))
 
 
 def wrap_angle(a) -> np.ndarray:

@@ -83,3 +83,27 @@ def test_design_prints_the_three_reports_and_saves_plots(tmp_path, capsys):
     pngs = sorted(p.name for p in tmp_path.glob("*.png"))
     assert pngs == ["course-pid-bode.png", "depth-lqr-bode.png", "depth-lqr-step.png"]
     assert all((tmp_path / p).stat().st_size > 10_000 for p in pngs)
+
+
+def test_run_and_review(tmp_path, capsys):
+    out = tmp_path / "jam.rrd"
+    assert main(["run", "sternplane-jam", "--jam-deg", "20", "--at", "30", "--recovery", "back-emergency",
+                 "--duration", "120", "--out", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "depth excursion [m]" in text and f"rerun {out}" in text
+    assert "event    30.0 s  jam: delta_s at 20.0 deg" in text
+    assert main(["review", str(out)]) == 0
+    assert "depth excursion [m]" in capsys.readouterr().out
+
+
+def test_run_refuses_an_unwritable_log_before_running(capsys):
+    import time
+    start = time.perf_counter()
+    assert main(["run", "periscope-depth", "--out", "/proc/no/such/place/pd.rrd", "--quiet"]) == 2
+    assert "pd.rrd" in capsys.readouterr().err
+    assert time.perf_counter() - start < 2.0          # nothing was simulated
+
+
+def test_unknown_scenario_is_a_clear_error(capsys):
+    assert main(["run", "periscope-dept"]) == 2
+    assert "did you mean 'periscope-depth'" in capsys.readouterr().err

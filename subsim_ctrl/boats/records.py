@@ -98,7 +98,8 @@ class BallastTank:
     """A main ballast tank: position, capacity and blow/vent characteristics.
 
     capacity_m3 [m^3]; blow_rate_m3_s, vent_rate_m3_s [m^3/s] at the reference
-    condition; air_bank_pressure_bar [bar]; time_constant_s [s] valve lag.
+    condition (full bank pressure against the surface); air_bank_pressure_bar [bar] and
+    air_bank_volume_m3 [m^3] of the air bank serving the tank; time_constant_s [s] valve lag.
     """
 
     name: str
@@ -108,6 +109,7 @@ class BallastTank:
     blow_rate_m3_s: float
     vent_rate_m3_s: float
     air_bank_pressure_bar: float
+    air_bank_volume_m3: float
     time_constant_s: float
 
 

@@ -84,7 +84,7 @@ SECTION_KEYS = ("x", "radius")
 APPENDAGE_KEYS = ("x", "z", "area", "span", "lift_slope")
 POINT_KEYS = ("x", "y", "z")
 TANK_KEYS = ("name", "x", "z", "capacity_m3", "blow_rate_m3_s", "vent_rate_m3_s",
-             "air_bank_pressure_bar", "time_constant_s")
+             "air_bank_pressure_bar", "air_bank_volume_m3", "time_constant_s")
 PROVENANCE_KEYS = ("source", "table", "measured", "estimated", "normalisation",
                    "sign_convention", "absent_means_zero", "notes", "values")
 PROVENANCE_REQUIRED = ("source", "normalisation", "sign_convention")

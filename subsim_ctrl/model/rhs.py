@@ -235,3 +235,34 @@ def standard_equations(x, u, f, k, par, lu, piv, out):
         out[i, 9] = p + (q * sph + r * cph) * sth / cth
         out[i, 10] = q * cph - r * sph
         out[i, 11] = (q * sph + r * cph) / cth
+
+
+@numba.njit(cache=True)
+def rk4_step(x, u, f, dt, k, par, lu, piv, out):
+    """One classic RK4 step of ``standard_equations`` for a batch, inputs and forcing held.
+
+    x (n, 12), u (n, 4), f (n, 6); writes out (n, 12). The same kernel as the right-hand
+    side, fused so that one call does the four stages.
+    """
+    n = x.shape[0]
+    k1 = np.empty((n, 12))
+    k2 = np.empty((n, 12))
+    k3 = np.empty((n, 12))
+    k4 = np.empty((n, 12))
+    tmp = np.empty((n, 12))
+    standard_equations(x, u, f, k, par, lu, piv, k1)
+    for i in range(n):
+        for j in range(12):
+            tmp[i, j] = x[i, j] + 0.5 * dt * k1[i, j]
+    standard_equations(tmp, u, f, k, par, lu, piv, k2)
+    for i in range(n):
+        for j in range(12):
+            tmp[i, j] = x[i, j] + 0.5 * dt * k2[i, j]
+    standard_equations(tmp, u, f, k, par, lu, piv, k3)
+    for i in range(n):
+        for j in range(12):
+            tmp[i, j] = x[i, j] + dt * k3[i, j]
+    standard_equations(tmp, u, f, k, par, lu, piv, k4)
+    for i in range(n):
+        for j in range(12):
+            out[i, j] = x[i, j] + dt / 6.0 * (k1[i, j] + 2.0 * (k2[i, j] + k3[i, j]) + k4[i, j])

@@ -18,7 +18,7 @@ from ..boats.records import KNOT, Boat
 from ..boats.schema import COEFFICIENT_KEYS, L_POWER
 from ..layout import INPUTS, N_FORCES, N_INPUTS, N_STATES, STATE_INDEX, STATES
 from .mass_matrix import mass_matrix
-from .rhs import PARAMETER_NAMES, standard_equations
+from .rhs import PARAMETER_NAMES, rk4_step, standard_equations
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -111,11 +111,12 @@ class StandardModel:
         """
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
-        if forcing is None and x.shape == (N_STATES,) and u.shape == (N_INPUTS,):
-            # One boat, no forcing: the solvers' case, kept free of broadcasting overhead.
+        if x.shape == (N_STATES,) and u.shape == (N_INPUTS,) and (forcing is None or np.shape(forcing) == (N_FORCES,)):
+            # One boat: the solvers' and the simulator's case, kept free of broadcasting overhead.
             out = np.empty((1, N_STATES)) if out is None else out
+            f = _ZERO_FORCING_1 if forcing is None else np.ascontiguousarray(forcing, dtype=float).reshape(1, N_FORCES)
             standard_equations(np.ascontiguousarray(x).reshape(1, N_STATES),
-                               np.ascontiguousarray(u).reshape(1, N_INPUTS), _ZERO_FORCING_1,
+                               np.ascontiguousarray(u).reshape(1, N_INPUTS), f,
                                self.coefficients, self.parameters, self._lu, self._piv, out)
             return out[0]
         x = _as_batch("x", x, N_STATES)
@@ -130,6 +131,23 @@ class StandardModel:
             out = np.empty((n, N_STATES))
         standard_equations(xb, ub, fb, self.coefficients, self.parameters, self._lu, self._piv, out)
         return out.reshape(shape + (N_STATES,))
+
+    def rk4_step(self, x: np.ndarray, u: np.ndarray, forcing: np.ndarray | None, dt: float,
+                 out: np.ndarray) -> np.ndarray:
+        """One RK4 step of dt [s] with u and forcing held, in one compiled call.
+
+        x (..., 12), u and forcing broadcast against it; ``out`` (..., 12) is written.
+        """
+        x = np.asarray(x, dtype=float)
+        shape = x.shape[:-1]
+        n = math.prod(shape)
+        f = _ZERO_FORCING if forcing is None else np.asarray(forcing, dtype=float)
+        xb = _flat(x, shape, n, N_STATES)
+        ub = _flat(np.asarray(u, dtype=float), shape, n, N_INPUTS)
+        fb = _flat(f, shape, n, N_FORCES)
+        o = out.reshape(n, N_STATES)
+        rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o)
+        return out
 
     def as_nlsys(self, name: str | None = None):
         """A python-control NonlinearIOSystem with named states, inputs and outputs.

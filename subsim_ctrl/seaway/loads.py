@@ -86,145 +86,168 @@ def hull_strips(boat, n_stations: int = N_STATIONS) -> HullStrips:
                       appendages=apps, appendage_dz=np.array(dz, dtype=float))
 
 
-@numba.njit(parallel=True, cache=True, fastmath={"reassoc", "contract", "nsz"})
-def _wave_loads(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
-                apps, app_fac, out1, out2):
-    """Strip-theory wave loads for a batch of boats.
+_FASTMATH = {"reassoc", "contract", "nsz"}
 
-    x (n, 12) states; component arrays (m,); S, m_a, dm_a (n_st,); apps (n_app, 5);
-    app_fac (n_app, m) = e^{k dz} for each appendage's height; out1, out2 (n, 6) written:
-    first-order loads and second-order suction, body axes about the reference point.
-    The station loop is outside the component loop so that the inner loop (over
-    independent components) vectorises; fastmath allows reassociation only, so
-    NaN and infinity still propagate to the simulator's finiteness check.
+
+@numba.njit(cache=True, fastmath=_FASTMATH)
+def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
+                apps, app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1, out2):
+    """Strip-theory wave loads of one boat in state xb (12,); writes out1, out2 (6,).
+
+    Component arrays (m,) and their products (aw = a w, awc = a w cos(chi), ...); S, m_a,
+    dm_a (n_st,); apps (n_app, 5); app_fac (n_app, m) = e^{k dz} for each appendage height.
+    The station loop is outside the component loop so that the inner loop (over independent
+    components) vectorises; fastmath allows reassociation only, so NaN and infinity still
+    propagate to the simulator's finiteness check.
     """
     n_st = S.shape[0]
     n_app = apps.shape[0]
     m = amp.shape[0]
+    U = abs(xb[0])
+    X0 = xb[6]
+    Y0 = xb[7]
+    Z0 = xb[8]
+    sph, cph = math.sin(xb[9]), math.cos(xb[9])
+    sth, cth = math.sin(xb[10]), math.cos(xb[10])
+    sps, cps = math.sin(xb[11]), math.cos(xb[11])
+    # body -> earth rotation, rows = earth axes
+    R00 = cps * cth
+    R01 = cps * sth * sph - sps * cph
+    R02 = cps * sth * cph + sps * sph
+    R10 = sps * cth
+    R11 = sps * sth * sph + cps * cph
+    R12 = sps * sth * cph - cps * sph
+    R20 = -sth
+    R21 = cth * sph
+    R22 = cth * cph
+    # phasor e^{-k d + i theta} at the first station and its ratio between stations
+    pr = np.empty(m)
+    pi = np.empty(m)
+    sr = np.empty(m)
+    si = np.empty(m)
+    for i in range(m):
+        ki = k[i]
+        horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
+        rate_re = -ki * R20                         # d(-k depth)/d xi = k sin(theta)
+        rate_im = ki * horiz
+        mag = math.exp(-ki * Z0 + xi0 * rate_re)
+        arg = ki * (X0 * cosd[i] + Y0 * sind[i]) - omega[i] * t + phase[i] + xi0 * rate_im
+        pr[i] = mag * math.cos(arg)
+        pi[i] = mag * math.sin(arg)
+        smag = math.exp(dxi * rate_re)
+        sr[i] = smag * math.cos(dxi * rate_im)
+        si[i] = smag * math.sin(dxi * rate_im)
+    F1 = np.zeros(6)
+    F2 = np.zeros(6)
+    app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
+    for j in range(n_st):
+        vx = 0.0
+        vy = 0.0
+        wu = 0.0
+        ax = 0.0
+        ay = 0.0
+        au = 0.0
+        gx = 0.0
+        gy = 0.0
+        gz = 0.0
+        for i in range(m):
+            c = pr[i]
+            s = pi[i]
+            vx += awc[i] * c
+            vy += aws[i] * c
+            wu += aw[i] * s
+            ax += aw2c[i] * s
+            ay += aw2s[i] * s
+            au -= aw2[i] * c
+            gx += awkc[i] * c
+            gy += awks[i] * c
+            gz += awk[i] * s
+        for a in range(n_app):
+            if int(apps[a, 0]) == j:
+                for i in range(m):
+                    f = app_fac[a, i]
+                    app_v[a, 0] += awc[i] * pr[i] * f
+                    app_v[a, 1] += aws[i] * pr[i] * f
+                    app_v[a, 2] += aw[i] * pi[i] * f
+        for i in range(m):
+            c = pr[i] * sr[i] - pi[i] * si[i]
+            pi[i] = pr[i] * si[i] + pi[i] * sr[i]
+            pr[i] = c
+        xi = xi0 + j * dxi
+        # earth vectors (down positive) -> body: v_b = R^T v_e
+        vz = -wu
+        az = -au
+        vby = R01 * vx + R11 * vy + R21 * vz
+        vbz = R02 * vx + R12 * vy + R22 * vz
+        abx = R00 * ax + R10 * ay + R20 * az
+        aby = R01 * ax + R11 * ay + R21 * az
+        abz = R02 * ax + R12 * ay + R22 * az
+        mass = rho * S[j] + m_a[j]
+        dFx = rho * S[j] * abx
+        dFy = mass * aby - U * vby * dm_a[j]
+        dFz = mass * abz - U * vbz * dm_a[j]
+        F1[0] += dFx * dxi
+        F1[1] += dFy * dxi
+        F1[2] += dFz * dxi
+        F1[4] -= xi * dFz * dxi
+        F1[5] += xi * dFy * dxi
+        conv_up = vx * gx + vy * gy + wu * gz          # (u . grad) w_up
+        # earth (0, 0, -conv_up) in body axes
+        c2y = -conv_up * R21
+        c2z = -conv_up * R22
+        F2[0] += rho * S[j] * (-conv_up * R20) * dxi
+        F2[1] += mass * c2y * dxi
+        F2[2] += mass * c2z * dxi
+        F2[4] -= xi * mass * c2z * dxi
+        F2[5] += xi * mass * c2y * dxi
+    for a in range(n_app):
+        vx, vy, vz = app_v[a, 0], app_v[a, 1], -app_v[a, 2]
+        gain = apps[a, 2] * U
+        xa = apps[a, 3]
+        za = apps[a, 4]
+        if apps[a, 1] == 0:          # horizontal surface: lift along body z
+            dZ = gain * (R02 * vx + R12 * vy + R22 * vz)
+            F1[2] += dZ
+            F1[4] -= xa * dZ
+        else:                        # vertical surface: lift along body y
+            dY = gain * (R01 * vx + R11 * vy + R21 * vz)
+            F1[1] += dY
+            F1[3] -= za * dY
+            F1[5] += xa * dY
+    for c in range(6):
+        out1[c] = F1[c]
+        out2[c] = F2[c]
+
+
+def _products(amp, omega, k, cosd, sind):
     aw = amp * omega
     awc = aw * cosd
     aws = aw * sind
-    aw2c = awc * omega
-    aw2s = aws * omega
-    aw2 = aw * omega
-    awkc = awc * k
-    awks = aws * k
-    awk = aw * k
+    return (aw, awc, aws, awc * omega, aws * omega, aw * omega, awc * k, aws * k, aw * k)
+
+
+@numba.njit(cache=True)
+def _wave_loads_serial(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
+                       apps, app_fac, prods, out1, out2):
+    """One boat after another (no thread start-up cost: the single-boat path)."""
+    aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk = prods
+    for b in range(x.shape[0]):
+        _boat_loads(t, x[b], amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho, apps,
+                    app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1[b], out2[b])
+
+
+@numba.njit(parallel=True, cache=True)
+def _wave_loads_parallel(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
+                         apps, app_fac, prods, out1, out2):
+    """The batch over all cores."""
+    aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk = prods
     for b in numba.prange(x.shape[0]):
-        U = abs(x[b, 0])
-        X0 = x[b, 6]
-        Y0 = x[b, 7]
-        Z0 = x[b, 8]
-        sph, cph = math.sin(x[b, 9]), math.cos(x[b, 9])
-        sth, cth = math.sin(x[b, 10]), math.cos(x[b, 10])
-        sps, cps = math.sin(x[b, 11]), math.cos(x[b, 11])
-        # body -> earth rotation, rows = earth axes
-        R00 = cps * cth
-        R01 = cps * sth * sph - sps * cph
-        R02 = cps * sth * cph + sps * sph
-        R10 = sps * cth
-        R11 = sps * sth * sph + cps * cph
-        R12 = sps * sth * cph - cps * sph
-        R20 = -sth
-        R21 = cth * sph
-        R22 = cth * cph
-        # phasor e^{-k d + i theta} at the first station and its ratio between stations
-        pr = np.empty(m)
-        pi = np.empty(m)
-        sr = np.empty(m)
-        si = np.empty(m)
-        for i in range(m):
-            ki = k[i]
-            horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
-            rate_re = -ki * R20                         # d(-k depth)/d xi = k sin(theta)
-            rate_im = ki * horiz
-            mag = math.exp(-ki * Z0 + xi0 * rate_re)
-            arg = ki * (X0 * cosd[i] + Y0 * sind[i]) - omega[i] * t + phase[i] + xi0 * rate_im
-            pr[i] = mag * math.cos(arg)
-            pi[i] = mag * math.sin(arg)
-            smag = math.exp(dxi * rate_re)
-            sr[i] = smag * math.cos(dxi * rate_im)
-            si[i] = smag * math.sin(dxi * rate_im)
-        F1 = np.zeros(6)
-        F2 = np.zeros(6)
-        app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
-        for j in range(n_st):
-            vx = 0.0
-            vy = 0.0
-            wu = 0.0
-            ax = 0.0
-            ay = 0.0
-            au = 0.0
-            gx = 0.0
-            gy = 0.0
-            gz = 0.0
-            for i in range(m):
-                c = pr[i]
-                s = pi[i]
-                vx += awc[i] * c
-                vy += aws[i] * c
-                wu += aw[i] * s
-                ax += aw2c[i] * s
-                ay += aw2s[i] * s
-                au -= aw2[i] * c
-                gx += awkc[i] * c
-                gy += awks[i] * c
-                gz += awk[i] * s
-            for a in range(n_app):
-                if int(apps[a, 0]) == j:
-                    for i in range(m):
-                        f = app_fac[a, i]
-                        app_v[a, 0] += awc[i] * pr[i] * f
-                        app_v[a, 1] += aws[i] * pr[i] * f
-                        app_v[a, 2] += aw[i] * pi[i] * f
-            for i in range(m):
-                c = pr[i] * sr[i] - pi[i] * si[i]
-                pi[i] = pr[i] * si[i] + pi[i] * sr[i]
-                pr[i] = c
-            xi = xi0 + j * dxi
-            # earth vectors (down positive) -> body: v_b = R^T v_e
-            vz = -wu
-            az = -au
-            vby = R01 * vx + R11 * vy + R21 * vz
-            vbz = R02 * vx + R12 * vy + R22 * vz
-            abx = R00 * ax + R10 * ay + R20 * az
-            aby = R01 * ax + R11 * ay + R21 * az
-            abz = R02 * ax + R12 * ay + R22 * az
-            mass = rho * S[j] + m_a[j]
-            dFx = rho * S[j] * abx
-            dFy = mass * aby - U * vby * dm_a[j]
-            dFz = mass * abz - U * vbz * dm_a[j]
-            F1[0] += dFx * dxi
-            F1[1] += dFy * dxi
-            F1[2] += dFz * dxi
-            F1[4] -= xi * dFz * dxi
-            F1[5] += xi * dFy * dxi
-            conv_up = vx * gx + vy * gy + wu * gz          # (u . grad) w_up
-            # earth (0, 0, -conv_up) in body axes
-            c2y = -conv_up * R21
-            c2z = -conv_up * R22
-            F2[0] += rho * S[j] * (-conv_up * R20) * dxi
-            F2[1] += mass * c2y * dxi
-            F2[2] += mass * c2z * dxi
-            F2[4] -= xi * mass * c2z * dxi
-            F2[5] += xi * mass * c2y * dxi
-        for a in range(n_app):
-            vx, vy, vz = app_v[a, 0], app_v[a, 1], -app_v[a, 2]
-            gain = apps[a, 2] * U
-            xa = apps[a, 3]
-            za = apps[a, 4]
-            if apps[a, 1] == 0:          # horizontal surface: lift along body z
-                dZ = gain * (R02 * vx + R12 * vy + R22 * vz)
-                F1[2] += dZ
-                F1[4] -= xa * dZ
-            else:                        # vertical surface: lift along body y
-                dY = gain * (R01 * vx + R11 * vy + R21 * vz)
-                F1[1] += dY
-                F1[3] -= za * dY
-                F1[5] += xa * dY
-        for c in range(6):
-            out1[b, c] = F1[c]
-            out2[b, c] = F2[c]
+        _boat_loads(t, x[b], amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho, apps,
+                    app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1[b], out2[b])
+
+
+#: Batches at least this large use all cores.
+PARALLEL_BATCH = 8
 
 
 class WaveLoads:
@@ -243,6 +266,7 @@ class WaveLoads:
                       np.ascontiguousarray(sw.phase))
         self._app_fac = np.exp(np.outer(self.strips.appendage_dz, sw.k)).reshape(
             len(self.strips.appendage_dz), len(sw.k))
+        self._prods = _products(*self._comp[:5])
 
     def __call__(self, t: float, x, out1: np.ndarray | None = None, out2: np.ndarray | None = None):
         x = np.asarray(x, dtype=float)
@@ -252,6 +276,7 @@ class WaveLoads:
         out1 = np.empty((n, N_FORCES)) if out1 is None else out1
         out2 = np.empty((n, N_FORCES)) if out2 is None else out2
         st = self.strips
-        _wave_loads(float(t), xb, *self._comp, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho,
-                    st.appendages, self._app_fac, out1, out2)
+        kernel = _wave_loads_parallel if n >= PARALLEL_BATCH else _wave_loads_serial
+        kernel(float(t), xb, *self._comp, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho,
+               st.appendages, self._app_fac, self._prods, out1, out2)
         return out1.reshape(shape + (N_FORCES,)), out2.reshape(shape + (N_FORCES,))

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..errors import ScenarioError
@@ -36,6 +37,43 @@ def _read_only(a) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=float)
     a.flags.writeable = False
     return a
+
+
+@numba.njit(cache=True)
+def _point_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
+    """Pressure head [m] at one point: first order, plus the mean second order if asked."""
+    s = 0.0
+    d = max(d, 0.0)
+    for i in range(amp.shape[0]):
+        e = math.exp(-k[i] * d)
+        s += amp[i] * e * math.cos(kx[i] * x + ky[i] * y - omega[i] * t + phase[i])
+        if second_order:
+            s -= 0.5 * amp[i] * amp[i] * k[i] * e * e
+    return s
+
+
+@numba.njit(cache=True)
+def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
+    """out[j] = sum_i weights_i e^{-k_i d_j} f(theta_ij), f = cos or sin, at points j (flat arrays)."""
+    for j in range(x.shape[0]):
+        s = 0.0
+        dj = max(d[j], 0.0)
+        for i in range(weights.shape[0]):
+            th = kx[i] * x[j] + ky[i] * y[j] - omega[i] * t[j] + phase[i]
+            e = math.exp(-k[i] * dj) if dj > 0.0 else 1.0
+            s += weights[i] * e * (math.sin(th) if use_sin else math.cos(th))
+        out[j] = s
+
+
+@numba.njit(cache=True)
+def _heads(t, x, y, d, amp, k, kx, ky, omega, phase, out):
+    """First-order pressure head sum a e^{-k d} cos(theta) at points (n,) -> out (n,)."""
+    for j in range(x.shape[0]):
+        s = 0.0
+        dj = max(d[j], 0.0)
+        for i in range(amp.shape[0]):
+            s += amp[i] * math.exp(-k[i] * dj) * math.cos(kx[i] * x[j] + ky[i] * y[j] - omega[i] * t + phase[i])
+        out[j] = s
 
 
 def _cos2_directions(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -147,23 +185,16 @@ class Seaway:
     def n_components(self) -> int:
         return len(self.omega)
 
-    def _theta(self, t, x, y):
-        t, x, y = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (t, x, y)))
-        kx = self.k * np.cos(self.direction)
-        ky = self.k * np.sin(self.direction)
-        return (x[..., None] * kx + y[..., None] * ky - t[..., None] * self.omega + self.phase)
-
-    def _sum(self, weights, t, x, y, depth=None, fn=np.cos, chunk: int = 20000):
-        """sum_i weights_i e^{-k_i d} fn(theta_i), chunked over the broadcast points."""
+    def _sum(self, weights, t, x, y, depth=None, fn=np.cos):
+        """sum_i weights_i e^{-k_i d} fn(theta_i) at the broadcast points (compiled loop)."""
         arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
-                                       ((t, x, y) if depth is None else (t, x, y, depth))))
+                                       ((t, x, y, 0.0) if depth is None else (t, x, y, depth))))
         shape = arrays[0].shape
-        flat = [a.reshape(-1) for a in arrays]
+        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
         out = np.empty(flat[0].size)
-        for s in range(0, out.size, chunk):
-            th = self._theta(flat[0][s:s + chunk], flat[1][s:s + chunk], flat[2][s:s + chunk])
-            w = weights if depth is None else weights * np.exp(-np.outer(flat[3][s:s + chunk], self.k))
-            out[s:s + chunk] = (w * fn(th)).sum(axis=-1)
+        kx, ky = self._kxy
+        _series(flat[0], flat[1], flat[2], flat[3], np.ascontiguousarray(weights, dtype=float), kx, ky,
+                self.k, self.omega, self.phase, fn is np.sin, out)
         return out.reshape(shape)
 
     def elevation(self, t, x, y) -> np.ndarray:
@@ -175,7 +206,32 @@ class Seaway:
 
     def pressure_head(self, t, x, y, depth) -> np.ndarray:
         """First-order dynamic pressure head p_d / (rho g) [m] at ``depth`` [m, down positive]."""
+        if np.ndim(t) == 0 and np.size(x) <= 16:      # a few points at one time: the sensor's case
+            xs, ys, ds = (np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=float),
+                                                               np.broadcast_shapes(np.shape(x), np.shape(y),
+                                                                                   np.shape(depth)))).reshape(-1)
+                          for a in (x, y, depth))
+            out = np.empty(xs.size)
+            kx, ky = self._kxy
+            _heads(float(t), xs, ys, ds, self.amplitude, self.k, kx, ky, self.omega, self.phase, out)
+            return out.reshape(np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(depth)))
         return self._sum(self.amplitude, t, x, y, np.maximum(depth, 0.0))
+
+    def point_head(self, t: float, x: float, y: float, depth: float, second_order: bool = False) -> float:
+        """Pressure head [m] at one earth point: first order (plus the mean second order)."""
+        if not self.n_components:
+            return 0.0
+        kx, ky = self._kxy
+        return _point_head(float(t), float(x), float(y), float(depth), self.amplitude, self.k, kx, ky,
+                           self.omega, self.phase, bool(second_order))
+
+    @property
+    def _kxy(self) -> tuple[np.ndarray, np.ndarray]:
+        cached = self.__dict__.get("_kxy_cache")
+        if cached is None:
+            cached = (self.k * np.cos(self.direction), self.k * np.sin(self.direction))
+            object.__setattr__(self, "_kxy_cache", cached)
+        return cached
 
     def mean_second_order_head(self, depth) -> np.ndarray:
         """Mean second-order pressure head -sum a^2 k e^{-2kd} / 2 [m] (reads shallower)."""

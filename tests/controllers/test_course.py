@@ -9,7 +9,7 @@ import pytest
 
 import subsim_ctrl as sc
 from controllers import course
-from controllers.signals import CourseMeasurement, CourseReference
+from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
 DESIGNS = {"pid": course.design_pid, "lqr": course.design_lqr}
 

@@ -10,7 +10,7 @@ import pytest
 
 import subsim_ctrl as sc
 from controllers import depth
-from controllers.signals import DepthMeasurement, DepthReference
+from subsim_ctrl.signals import DepthMeasurement, DepthReference
 
 DESIGNS = {"pid": depth.design_pid, "lqr": depth.design_lqr}
 

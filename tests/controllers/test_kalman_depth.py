@@ -9,7 +9,7 @@ import pytest
 import scipy.stats
 
 from controllers import kalman_depth as kd
-from controllers.signals import DepthSensors, PlaneCommand
+from subsim_ctrl.signals import DepthSensors, PlaneCommand
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +29,12 @@ def test_innovations_consistent_nis_inside_chi_square_bounds(kf):
     n_steps, burn = 3000, 200
     Lq = np.linalg.cholesky(kf.Q + 1e-18 * np.eye(len(kd.STATES)))
     Lr = np.linalg.cholesky(kf.R)
-    x = rng.multivariate_normal(np.zeros(9), kf.P0)
+    x = rng.multivariate_normal(np.zeros(len(kd.STATES)), kf.P0)
     state = kf.initial_state()
     nis = []
     for k in range(n_steps):
         u = np.array([0.02 * math.sin(0.01 * k), -0.01])
-        x = kf.F @ x + kf.B @ u + Lq @ rng.normal(size=9)
+        x = kf.F @ x + kf.B @ u + Lq @ rng.normal(size=len(kd.STATES))
         z = kf.H @ x + Lr @ rng.normal(size=3)
         meas = DepthSensors(z[0] + kf.trim_gauge, z[1] + kf.trim_theta, z[2], 3.0866)
         cmd = PlaneCommand(u[0] + kf.trim_delta_s, u[1] + kf.trim_delta_b)

@@ -1,4 +1,7 @@
-"""The signals controllers and estimators exchange: small immutable records (SI units).
+"""The signals the plant side and the design side exchange: small immutable records (SI).
+
+They are the contract between the simulator (which reads sensors and applies orders) and
+the controllers and estimators (which the ``controllers`` package designs).
 
 A depth autopilot reads a :class:`DepthMeasurement` (usually the estimator's
 low-frequency estimate) and a :class:`DepthReference`, and returns a
@@ -12,13 +15,15 @@ from typing import NamedTuple
 
 
 class DepthMeasurement(NamedTuple):
-    """depth [m, down], depth_rate [m/s, down], theta [rad], q [rad/s], speed [m/s]."""
+    """depth [m, down], depth_rate [m/s, down], theta [rad], q [rad/s], speed [m/s], and the
+    estimated heave-acceleration bias [m/s^2] (suction, trim error; 0 when not estimated)."""
 
     depth: float
     depth_rate: float
     theta: float
     q: float
     speed: float
+    heave_bias: float = 0.0
 
 
 class DepthReference(NamedTuple):

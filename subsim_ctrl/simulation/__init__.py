@@ -1,0 +1,1 @@
+"""Closed-loop runs: scenarios as data, the hybrid simulator, results and metrics."""

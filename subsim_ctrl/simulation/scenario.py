@@ -1,0 +1,303 @@
+"""Scenarios as data: a TOML file (or a built-in) says what a run is.
+
+Tables and keys (SI unless the key says ``_deg`` or ``_kn``):
+
+    [scenario]  name, description, boat, duration, dt, controller_rate_hz, seed, warmup,
+                kind ('periscope' | 'manoeuvre' | 'emergency'), stop_on_surface
+    [initial]   speed_kn, depth, heading_deg
+    [sea]       sea_state (0 = calm), heading_deg, spectrum, components, spreading, hs, tp
+    [control]   depth_autopilot ('lqr' | 'pid' | 'none'), course_autopilot ('pid' | 'lqr' | 'none'),
+                estimator ('kalman' | 'notch' | 'none')
+    [[orders.depth]]    time, depth
+    [[orders.heading]]  time, heading_deg
+    [[orders.rpm]]      time, rpm (a number, or 'full-ahead', 'stop', 'back-emergency')
+    [[orders.surface]]  surface, kind ('angle' | 'hard_over' | 'fishtail'), angle_deg, start, stop, period
+    [[jams]]            surface, angle_deg, time
+    [[ballast]]         time, action ('blow' | 'vent' | 'stop'), tanks (names; empty: all)
+    [recovery]          measures (['rudder', 'back-emergency', 'blow']), delay (after the first jam)
+    [envelope]          safe_depth [m], max_pitch_deg
+    [propulsion]        communication_delay, reaction_delay, machinery_time_constant, max_rate
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from ..errors import ScenarioError
+
+_DIR = "scenarios"
+
+_TABLES = {
+    "scenario": ("name", "description", "boat", "duration", "dt", "controller_rate_hz", "seed",
+                 "warmup", "kind", "stop_on_surface"),
+    "initial": ("speed_kn", "depth", "heading_deg"),
+    "sea": ("sea_state", "heading_deg", "spectrum", "components", "spreading", "hs", "tp"),
+    "control": ("depth_autopilot", "course_autopilot", "estimator"),
+    "orders": ("depth", "heading", "rpm", "surface"),
+    "jams": (),
+    "ballast": (),
+    "recovery": ("measures", "delay"),
+    "envelope": ("safe_depth", "max_pitch_deg"),
+    "propulsion": ("communication_delay", "reaction_delay", "machinery_time_constant", "max_rate"),
+}
+_ROWS = {
+    "orders.depth": ("time", "depth"),
+    "orders.heading": ("time", "heading_deg"),
+    "orders.rpm": ("time", "rpm"),
+    "orders.surface": ("surface", "kind", "angle_deg", "start", "stop", "period"),
+    "jams": ("surface", "angle_deg", "time"),
+    "ballast": ("time", "action", "tanks"),
+}
+CHOICES = {
+    "kind": ("periscope", "manoeuvre", "emergency"),
+    "depth_autopilot": ("lqr", "pid", "none"),
+    "course_autopilot": ("pid", "lqr", "none"),
+    "estimator": ("kalman", "notch", "none"),
+    "measures": ("rudder", "back-emergency", "blow"),
+    "surface": ("delta_s", "delta_b", "delta_r"),
+    "action": ("blow", "vent", "stop"),
+    "spectrum": ("bretschneider", "pierson_moskowitz", "ittc", "jonswap"),
+}
+NAMED_RPM = ("full-ahead", "stop", "back-emergency")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A run, as data. Angles in radians and speeds in m/s once loaded."""
+
+    name: str
+    description: str = ""
+    boat: str = "generic"
+    duration: float = 600.0
+    dt: float = 0.1
+    controller_rate_hz: float = 10.0
+    seed: int = 1
+    warmup: float = 60.0
+    kind: str = "periscope"
+    stop_on_surface: bool = True
+    speed: float = 6.0 * 1852 / 3600
+    depth: float = 16.0
+    heading: float = 0.0
+    sea_state: int = 0
+    sea_heading: float = math.pi
+    spectrum: str = "bretschneider"
+    components: int = 300
+    spreading: bool = False
+    hs: float | None = None
+    tp: float | None = None
+    depth_autopilot: str = "lqr"
+    course_autopilot: str = "pid"
+    estimator: str = "kalman"
+    depth_orders: tuple[tuple[float, float], ...] = ()
+    heading_orders: tuple[tuple[float, float], ...] = ()
+    rpm_orders: tuple[tuple[float, float | str], ...] = ()
+    surface_orders: tuple[dict, ...] = ()
+    jams: tuple[dict, ...] = ()
+    ballast: tuple[dict, ...] = ()
+    recovery: tuple[str, ...] = ()
+    recovery_delay: float = 5.0
+    safe_depth: float = math.inf
+    max_pitch: float = math.radians(30.0)
+    propulsion: dict = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def seaway_enabled(self) -> bool:
+        return self.sea_state > 0 or self.hs is not None
+
+    def depth_order(self, t: float) -> float:
+        """Ordered depth at t [m] (the initial depth before the first order)."""
+        return _in_force(t, self.depth, self.depth_orders)
+
+    def heading_order(self, t: float) -> float:
+        """Ordered heading at t [rad] (the initial heading before the first order)."""
+        return _in_force(t, self.heading, self.heading_orders)
+
+    def replace(self, **changes) -> "Scenario":
+        """A copy with some fields changed (the command line's overrides)."""
+        unknown = [k for k in changes if k not in {f.name for f in dataclasses.fields(self)}]
+        if unknown:
+            raise ScenarioError(f"unknown scenario field(s): {', '.join(unknown)}")
+        return dataclasses.replace(self, **changes)
+
+
+def _in_force(t: float, initial: float, orders) -> float:
+    """The value of the latest (time, value) order at or before t."""
+    value = initial
+    for time, v in orders:
+        if t >= time:
+            value = v
+    return value
+
+
+def list_scenarios() -> list[str]:
+    folder = resources.files(__package__) / _DIR
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A built-in scenario by name, or a scenario TOML file.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the file, table and key of every problem found.
+    """
+    text = str(name_or_path)
+    if text in list_scenarios():
+        path = Path(str(resources.files(__package__) / _DIR / f"{text}.toml"))
+    else:
+        path = Path(text)
+        if not path.is_file():
+            close = difflib.get_close_matches(text, list_scenarios(), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ScenarioError(f"{text}: no such scenario file, and not a built-in "
+                                f"({', '.join(list_scenarios())}){hint}")
+    try:
+        doc = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return _parse(doc, str(path))
+
+
+def _parse(doc: dict, path: str) -> Scenario:
+    problems = []
+
+    def check(table: str, keys: dict, allowed):
+        for k in keys:
+            if k not in allowed:
+                close = difflib.get_close_matches(k, allowed, n=1)
+                problems.append(f"[{table}] {k}: unknown key" + (f" (did you mean {close[0]!r}?)" if close else ""))
+
+    check("file", doc, tuple(_TABLES))
+    for table, keys in _TABLES.items():
+        if keys and isinstance(doc.get(table), dict):
+            check(table, doc[table], keys)
+
+    def get(table, key, kind, default):
+        value = doc.get(table, {}).get(key, default) if isinstance(doc.get(table, {}), dict) else default
+        if value is default:
+            return default
+        if kind is float and (isinstance(value, bool) or not isinstance(value, (int, float))
+                              or not math.isfinite(value)):
+            problems.append(f"[{table}] {key}: must be a finite number, got {value!r}")
+            return default
+        if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+            problems.append(f"[{table}] {key}: must be an integer, got {value!r}")
+            return default
+        if kind is str and not isinstance(value, str):
+            problems.append(f"[{table}] {key}: must be a string, got {value!r}")
+            return default
+        if kind is bool and not isinstance(value, bool):
+            problems.append(f"[{table}] {key}: must be true or false, got {value!r}")
+            return default
+        if key in CHOICES and kind is str and value not in CHOICES[key]:
+            problems.append(f"[{table}] {key}: must be one of {', '.join(CHOICES[key])}, got {value!r}")
+            return default
+        return float(value) if kind is float else value
+
+    def rows(name):
+        parts = name.split(".")
+        value = doc
+        for p in parts:
+            value = value.get(p, []) if isinstance(value, dict) else []
+        if not isinstance(value, list):
+            problems.append(f"[{name}]: must be an array of tables [[{name}]]")
+            return []
+        for i, row in enumerate(value):
+            check(f"{name}[{i}]", row, _ROWS[name])
+        return value
+
+    base = Scenario(name="")
+    kn = 1852 / 3600
+    s = dict(
+        name=get("scenario", "name", str, Path(path).stem),
+        description=get("scenario", "description", str, ""),
+        boat=get("scenario", "boat", str, base.boat),
+        duration=get("scenario", "duration", float, base.duration),
+        dt=get("scenario", "dt", float, base.dt),
+        controller_rate_hz=get("scenario", "controller_rate_hz", float, base.controller_rate_hz),
+        seed=get("scenario", "seed", int, base.seed),
+        warmup=get("scenario", "warmup", float, base.warmup),
+        kind=get("scenario", "kind", str, base.kind),
+        stop_on_surface=get("scenario", "stop_on_surface", bool, base.stop_on_surface),
+        speed=get("initial", "speed_kn", float, 6.0) * kn,
+        depth=get("initial", "depth", float, base.depth),
+        heading=math.radians(get("initial", "heading_deg", float, 0.0)),
+        sea_state=get("sea", "sea_state", int, 0),
+        sea_heading=math.radians(get("sea", "heading_deg", float, 180.0)),
+        spectrum=get("sea", "spectrum", str, base.spectrum),
+        components=get("sea", "components", int, base.components),
+        spreading=get("sea", "spreading", bool, False),
+        hs=get("sea", "hs", float, None),
+        tp=get("sea", "tp", float, None),
+        depth_autopilot=get("control", "depth_autopilot", str, base.depth_autopilot),
+        course_autopilot=get("control", "course_autopilot", str, base.course_autopilot),
+        estimator=get("control", "estimator", str, base.estimator),
+        recovery_delay=get("recovery", "delay", float, base.recovery_delay),
+        safe_depth=get("envelope", "safe_depth", float, math.inf),
+        max_pitch=math.radians(get("envelope", "max_pitch_deg", float, 30.0)),
+        source=path,
+    )
+    s["depth_orders"] = tuple((float(r.get("time", 0.0)), float(r["depth"])) for r in rows("orders.depth")
+                              if "depth" in r)
+    s["heading_orders"] = tuple((float(r.get("time", 0.0)), math.radians(float(r["heading_deg"])))
+                                for r in rows("orders.heading") if "heading_deg" in r)
+    rpm = []
+    for i, r in enumerate(rows("orders.rpm")):
+        v = r.get("rpm")
+        if isinstance(v, str) and v not in NAMED_RPM:
+            problems.append(f"[orders.rpm[{i}]] rpm: a number or one of {', '.join(NAMED_RPM)}, got {v!r}")
+        rpm.append((float(r.get("time", 0.0)), v))
+    s["rpm_orders"] = tuple(rpm)
+    surf = []
+    for i, r in enumerate(rows("orders.surface")):
+        if r.get("surface") not in CHOICES["surface"]:
+            problems.append(f"[orders.surface[{i}]] surface: must be one of {', '.join(CHOICES['surface'])}")
+        if r.get("kind", "angle") not in ("angle", "hard_over", "fishtail"):
+            problems.append(f"[orders.surface[{i}]] kind: must be angle, hard_over or fishtail")
+        surf.append(dict(surface=r.get("surface"), kind=r.get("kind", "angle"),
+                         angle=math.radians(float(r.get("angle_deg", 0.0))), start=float(r.get("start", 0.0)),
+                         stop=float(r.get("stop", math.inf)), period=float(r.get("period", 20.0))))
+    s["surface_orders"] = tuple(surf)
+    jams = []
+    for i, r in enumerate(rows("jams")):
+        if r.get("surface") not in CHOICES["surface"]:
+            problems.append(f"[jams[{i}]] surface: must be one of {', '.join(CHOICES['surface'])}")
+        jams.append(dict(surface=r.get("surface"), angle=math.radians(float(r.get("angle_deg", 0.0))),
+                         time=float(r.get("time", 0.0))))
+    s["jams"] = tuple(jams)
+    ballast = []
+    for i, r in enumerate(rows("ballast")):
+        if r.get("action") not in CHOICES["action"]:
+            problems.append(f"[ballast[{i}]] action: must be one of {', '.join(CHOICES['action'])}")
+        ballast.append(dict(time=float(r.get("time", 0.0)), action=r.get("action"), tanks=tuple(r.get("tanks", ()))))
+    s["ballast"] = tuple(ballast)
+    rec = doc.get("recovery", {}).get("measures", []) if isinstance(doc.get("recovery"), dict) else []
+    for m in rec:
+        if m not in CHOICES["measures"]:
+            problems.append(f"[recovery] measures: {m!r} is not one of {', '.join(CHOICES['measures'])}")
+    s["recovery"] = tuple(m for m in rec if m in CHOICES["measures"])
+    prop = doc.get("propulsion", {}) if isinstance(doc.get("propulsion"), dict) else {}
+    s["propulsion"] = {k: float(v) for k, v in prop.items() if k in _TABLES["propulsion"]}
+    if s["duration"] <= 0 or s["dt"] <= 0:
+        problems.append("[scenario] duration and dt must be positive")
+    if problems:
+        raise ScenarioError(f"{path}: {len(problems)} problem(s) in the scenario file\n  - "
+                            + "\n  - ".join(problems))
+    return Scenario(**s)
+
+
+def parse_recovery(text: str) -> tuple[str, ...]:
+    """'back-emergency,blow' -> ('back-emergency', 'blow'), checked (for the command line)."""
+    items = tuple(p.strip() for p in text.split(",") if p.strip())
+    bad = [m for m in items if m not in CHOICES["measures"]]
+    if bad:
+        raise ScenarioError(f"--recovery: {', '.join(bad)} not among {', '.join(CHOICES['measures'])}")
+    return items

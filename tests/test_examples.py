@@ -1,0 +1,56 @@
+"""The example scripts run and produce what they say (each imported and called)."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare")
+    return load("compare_estimators").main(str(out), duration=240.0)
+
+
+def test_design_and_run(tmp_path, capsys):
+    out = load("design_and_run").main(str(tmp_path))
+    assert out["log"].exists() and out["log"].stat().st_size > 100_000
+    assert out["metrics"]["depth_error_lf_rms_m"] < 1.0
+    assert "margins" in capsys.readouterr().out
+
+
+def test_compare_estimators(compared):
+    m = compared["metrics"]
+    assert set(m) == {"kalman", "notch", "none"}
+    assert m["kalman"]["delta_s_rate_rms_deg_s"] < m["none"]["delta_s_rate_rms_deg_s"]
+    assert m["notch"]["delta_s_rate_rms_deg_s"] < m["none"]["delta_s_rate_rms_deg_s"]
+    assert all(p.exists() for p in compared["logs"].values())
+
+
+def test_own_boat(tmp_path, capsys):
+    out = load("own_boat").main(str(tmp_path))
+    assert out["boat"].name == "my_boat"
+    assert out["boat"].mass.W - out["boat"].mass.B == pytest.approx(20000 * 9.81, rel=0.01)
+    assert out["trim"].value("theta") != 0.0          # the weight is carried with pitch
+    assert "G_v" in capsys.readouterr().out
+
+
+def test_review_logs(compared, capsys):
+    logs = compared["logs"]
+    columns = load("review_logs").main(str(logs["kalman"]), str(logs["none"]))
+    (a, b) = columns.values()
+    assert a["delta_s_rate_rms_deg_s"] == pytest.approx(compared["metrics"]["kalman"]["delta_s_rate_rms_deg_s"])
+    assert math.isfinite(b["depth_error_rms_m"])
+    assert "depth error RMS" in capsys.readouterr().out
