@@ -7,6 +7,7 @@ as one clear message and exit status 2.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -237,6 +238,85 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
+MANOEUVRES = ("turning-circle", "zigzag", "spiral", "pull-out", "meander", "limit-dive", "spiral-descent",
+              "acceleration", "deceleration", "load-supportability", "sternplane-jam-recovery",
+              "flooding-recovery", "buoyant-ascent")
+
+
+def _speeds(text: str) -> list[float]:
+    """'2:16:2' (start:stop:step, inclusive) or '4,8,12'."""
+    from .errors import ScenarioError
+
+    try:
+        if ":" in text:
+            a, b, c = (float(v) for v in text.split(":"))
+            n = int(round((b - a) / c)) + 1
+            return [a + i * c for i in range(n)]
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ScenarioError(f"--speeds-kn: expected start:stop:step or a comma list, got {text!r}") from None
+
+
+def _cmd_manoeuvre(args) -> int:
+    from controllers.for_scenario import design_for
+
+    from .manoeuvres import emergency, horizontal, vertical
+    from .manoeuvres.report import markdown, study_table
+    from .recording import check_writable, manoeuvre_blueprint, write_run, write_table
+
+    name = args.name
+    out = check_writable(args.out or f"runs/{name}.rrd")
+    boat = load_boat(args.boat)
+    model = build_model(boat)
+    sp = args.speed_kn
+    keeper = None
+    if args.depth_held:
+        from controllers import depth as depth_design
+
+        from .linear.linearize import linearize
+        from .linear.trim import trim
+
+        keeper = depth_design.design_lqr(linearize(model, trim(model, sp or 10.0, args.depth)).vertical())
+    studies = {
+        "turning-circle": lambda: horizontal.turning_circle(model, sp or 10.0, args.rudder_deg or 20.0, args.depth,
+                                                            depth_keeper=keeper),
+        "zigzag": lambda: horizontal.zigzag(model, sp or 10.0, args.angle_deg or (20.0 if args.plane == "horizontal" else 10.0),
+                                            args.plane, depth=args.depth),
+        "spiral": lambda: horizontal.spiral(model, sp or 10.0, args.rudder_deg or 20.0, depth=args.depth),
+        "pull-out": lambda: horizontal.pull_out(model, sp or 10.0, args.rudder_deg or 20.0, args.depth),
+        "meander": lambda: vertical.meander(model, sp or 10.0, args.angle_deg or 5.0, depth=args.depth),
+        "limit-dive": lambda: vertical.limit_dive(model, sp or 15.0, args.angle_deg or 10.0, depth=args.depth),
+        "spiral-descent": lambda: vertical.spiral_descent(model, sp or 10.0, args.rudder_deg or 20.0,
+                                                          args.angle_deg or 5.0, args.depth),
+        "acceleration": lambda: vertical.speed_change(model, sp or 6.0, "full-ahead", args.depth),
+        "deceleration": lambda: vertical.speed_change(model, sp or 12.0, "back-emergency", args.depth),
+        "load-supportability": lambda: vertical.load_supportability(boat, _speeds(args.speeds_kn), args.depth),
+        "sternplane-jam-recovery": lambda: emergency.sternplane_jam_recovery(model, design_for, sp or 15.0,
+                                                                             args.jam_deg, depth=args.depth),
+        "flooding-recovery": lambda: emergency.flooding_recovery(model, design_for, args.depth, sp or 8.0),
+        "buoyant-ascent": lambda: emergency.buoyant_ascent(model, design_for, args.depth, sp or 4.0),
+    }
+    study = studies[name]()
+    print(f"{name}: {boat.name}" + (f" at {sp:g} kn" if sp else ""))
+    print(study_table(study))
+    if study.runs:
+        plane = "horizontal" if name in ("turning-circle", "spiral", "pull-out") or (
+            name == "zigzag" and args.plane == "horizontal") else "vertical"
+        result = dataclasses.replace(study.runs[-1], metadata={**study.runs[-1].metadata, "scenario": name})
+        path = write_run(result, out, layout=manoeuvre_blueprint(plane), report=markdown(study))
+    else:
+        d = study.data
+        path = write_table(out, name, "speed_kn", d["speeds_kn"], {"heavy_t": d["heavy_t"], "light_t": d["light_t"]},
+                           markdown(study))
+    print(f"\nrun log: {path}\nopen it with:  rerun {path}")
+    if args.plot:
+        from .manoeuvres.plots import save_plot
+
+        png = save_plot(study, Path(str(path)[:-4] + ".png"))
+        print(f"plot: {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="subsim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -293,6 +373,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="the .rrd to write (default runs/NAME.rrd)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("manoeuvre", help="a standard manoeuvre: metrics table, .rrd and (--plot) the classic plot")
+    p.add_argument("name", choices=MANOEUVRES)
+    p.add_argument("--boat", default="generic")
+    p.add_argument("--speed-kn", type=float, default=None)
+    p.add_argument("--depth", type=float, default=100.0, help="m")
+    p.add_argument("--rudder-deg", type=float, default=None)
+    p.add_argument("--angle-deg", type=float, default=None, help="zig-zag, meander or plane angle")
+    p.add_argument("--plane", choices=["horizontal", "vertical"], default="horizontal")
+    p.add_argument("--speeds-kn", default="2:16:2", help="load supportability speeds")
+    p.add_argument("--jam-deg", type=float, default=30.0)
+    p.add_argument("--depth-held", action="store_true", help="turning circle with the depth autopilot on")
+    p.add_argument("--plot", action="store_true")
+    p.add_argument("--out", default=None)
+    p.set_defaults(func=_cmd_manoeuvre)
 
     p = sub.add_parser("review", help="metrics recomputed from a run log, optionally against another")
     p.add_argument("log")

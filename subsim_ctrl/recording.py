@@ -136,12 +136,46 @@ def blueprint() -> rrb.Blueprint:
     )
 
 
-def write_run(result: RunResult, path: str | Path, seaway=None) -> Path:
-    """Write ``result`` to ``path`` (.rrd) with the default blueprint; returns the path."""
+def manoeuvre_blueprint(plane: str) -> rrb.Blueprint:
+    """A manoeuvre's own default views: the track and heading/rudder (horizontal), or depth,
+    pitch and planes (vertical)."""
+    if plane == "horizontal":
+        series = [("/plots/heading", "heading [deg]"), ("/plots/rudder", "rudder [deg]"),
+                  ("/plots/speed", "speed [kn]"), ("/plots/depth", "depth [m]")]
+    else:
+        series = [("/plots/depth", "depth [m] (down)"), ("/plots/pitch", "pitch [deg]"),
+                  ("/plots/planes", "planes [deg]"), ("/plots/speed", "speed [kn]")]
+    return rrb.Blueprint(
+        rrb.Horizontal(rrb.Spatial3DView(origin="/world", name="track"),
+                       rrb.Vertical(*(rrb.TimeSeriesView(origin=o, name=n) for o, n in series)),
+                       rrb.TextDocumentView(origin="/report", name="metrics"), column_shares=[3, 3, 2]),
+        collapse_panels=True)
+
+
+def write_table(path: str | Path, name: str, index_name: str, index: np.ndarray, columns: dict,
+                report: str) -> Path:
+    """A study without a time history (e.g. load supportability): series over a sequence index."""
+    path = check_writable(path)
+    rec = rr.RecordingStream(APPLICATION, recording_id=name)
+    rec.save(str(path), default_blueprint=rrb.Blueprint(rrb.Horizontal(
+        rrb.TimeSeriesView(origin="/table", name=name), rrb.TextDocumentView(origin="/report"))))
+    idx = [rr.TimeColumn(index_name, sequence=np.asarray(index, dtype=np.int64))]
+    for key, values in columns.items():
+        rec.log(f"table/{key}", rr.SeriesLines(names=key), static=True)
+        rec.send_columns(f"table/{key}", indexes=idx, columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
+    rec.log("report", rr.TextDocument(report, media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.flush()
+    rec.disconnect()
+    return path
+
+
+def write_run(result: RunResult, path: str | Path, seaway=None, layout: rrb.Blueprint | None = None,
+              report: str | None = None) -> Path:
+    """Write ``result`` to ``path`` (.rrd) with the default (or given) blueprint and report; returns the path."""
     path = check_writable(path)
     run_id = f"{result.metadata.get('scenario', 'run')}-seed{result.metadata.get('seed')}"
     rec = rr.RecordingStream(APPLICATION, recording_id=run_id)
-    rec.save(str(path), default_blueprint=blueprint())
+    rec.save(str(path), default_blueprint=layout or blueprint())
     t = result.t
     times = [rr.TimeColumn(TIMELINE, duration=np.round(t * 1e9).astype(np.int64).astype("timedelta64[ns]"))]
     rec.log("signals", rr.SeriesLines(names=list(result.signals)), static=True)
@@ -170,7 +204,8 @@ def write_run(result: RunResult, path: str | Path, seaway=None) -> Path:
         level = rr.TextLogLevel.WARN if e.kind in ("broach", "jam", "surfaced") else rr.TextLogLevel.INFO
         rec.log("events", rr.TextLog(f"{e.kind}: {e.detail}", level=level))
     rec.reset_time()
-    rec.log("report", rr.TextDocument(report_markdown(result), media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log("report", rr.TextDocument(report or report_markdown(result), media_type=rr.MediaType.MARKDOWN),
+            static=True)
     meta = {"metadata": result.metadata, "signals": list(result.signals),
             "events": [[e.time, e.kind, e.detail] for e in result.events]}
     rec.log("run/parameters", rr.TextDocument(json.dumps(meta, default=_json_default)), static=True)
@@ -260,4 +295,5 @@ def read_run(path: str | Path) -> LoggedRun:
                      metadata=params["metadata"], events=params["events"], entities=tuple(sorted(entities)))
 
 
-__all__ = ["LoggedRun", "RecordingError", "SIGNALS", "blueprint", "check_writable", "read_run", "write_run"]
+__all__ = ["LoggedRun", "RecordingError", "SIGNALS", "blueprint", "check_writable", "manoeuvre_blueprint",
+           "read_run", "write_run", "write_table"]

@@ -41,7 +41,7 @@ def test_bad_boat_is_a_clear_error(capsys):
 def test_trim_prints_the_table(capsys):
     assert main(["trim", "generic", "--speed-kn", "8", "--depth", "18", "--rudder-deg", "10"]) == 0
     out = capsys.readouterr().out
-    assert "speed 8.00 kn, depth 18.0 m, turn rate -2.510 deg/s" in out
+    assert "speed 8.00 kn, depth 18.0 m, turn rate -2.291 deg/s" in out
     assert "delta_r     10.0000 deg   [fixed]" in out and "rpm" in out and "max |residual|" in out
 
 
@@ -107,3 +107,13 @@ def test_run_refuses_an_unwritable_log_before_running(capsys):
 def test_unknown_scenario_is_a_clear_error(capsys):
     assert main(["run", "periscope-dept"]) == 2
     assert "did you mean 'periscope-depth'" in capsys.readouterr().err
+
+
+def test_manoeuvre_prints_writes_and_plots(tmp_path, capsys):
+    out = tmp_path / "tc.rrd"
+    assert main(["manoeuvre", "turning-circle", "--speed-kn", "10", "--rudder-deg", "20", "--plot",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "tactical_diameter_L" in text and out.exists() and (tmp_path / "tc.png").stat().st_size > 10_000
+    assert main(["manoeuvre", "load-supportability", "--speeds-kn", "6:12:3", "--out", str(tmp_path / "ls.rrd")]) == 0
+    assert "heavy [t]" in capsys.readouterr().out

@@ -39,6 +39,11 @@ from .metrics import compute_metrics
 from .result import SIGNAL_INDEX, SIGNALS, Event, RunResult
 
 
+#: A run ends (as an event) when |pitch| exceeds this [rad]: no boat recovers from there, and
+#: the psi-theta-phi kinematics become singular at 90 deg.
+PITCH_STOP = math.radians(80.0)
+
+
 @dataclass(frozen=True)
 class Controllers:
     """The controllers of a run (any objects with initial_state() and step(...)); None: off.
@@ -264,6 +269,12 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
                 + ", ".join(f"{a}={b:.4g}" for a, b in state.items()) + ")",
                 time=t, signal=where[1], state=state, partial=partial)
         x, x_next = x_next, x
+        if abs(x[10]) > PITCH_STOP:
+            events.append(Event(t + dt, "pitch limit", f"|pitch| beyond {math.degrees(PITCH_STOP):.0f} deg: "
+                                "run ended (the Euler-angle kinematics are singular at 90 deg)"))
+            last = k + 1
+            stop_reason = "pitch limit"
+            break
         hull_depth = (x[8] - hull_top[0] * math.sin(x[10])
                       + hull_top[2] * math.cos(x[10]) * math.cos(x[9]))
         if scenario.stop_on_surface and hull_depth < 0.0:

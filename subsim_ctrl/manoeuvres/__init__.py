@@ -1,0 +1,1 @@
+"""The standard manoeuvres of the report: definitive, normal and emergency studies."""

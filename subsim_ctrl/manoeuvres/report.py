@@ -1,0 +1,37 @@
+"""Printed tables for the manoeuvre studies."""
+
+from __future__ import annotations
+
+import math
+
+
+def study_table(study) -> str:
+    if study.name == "sternplane-jam-recovery":
+        table = study.data["table"]
+        cols = ("max_depth_m", "depth_excursion_m", "pitch_abs_max_deg", "time_to_arrest_s", "envelope_kept")
+        lines = [f"{'recovery':<28}" + "".join(f"{c:>20}" for c in cols)]
+        for combo, m in table.items():
+            lines.append(f"{combo:<28}" + "".join(f"{_fmt(m.get(c)):>20}" for c in cols))
+        return "\n".join(lines)
+    if study.name == "load-supportability":
+        d = study.data
+        lines = [f"load supportability ({d['plane_share']}, pitch within limits)",
+                 f"{'speed [kn]':>12}{'heavy [t]':>12}{'light [t]':>12}"]
+        lines += [f"{s:12.1f}{h:12.1f}{lt:12.1f}" for s, h, lt in zip(d["speeds_kn"], d["heavy_t"], d["light_t"])]
+        return "\n".join(lines)
+    width = max(len(k) for k in study.metrics) if study.metrics else 10
+    return "\n".join(f"  {k:<{width}}  {_fmt(v)}" for k, v in study.metrics.items())
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return str(v)
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return "-" if math.isnan(f) else f"{f:.3f}"
+
+
+def markdown(study) -> str:
+    return f"# {study.name}\n\n```\n{study_table(study)}\n```\n"
