@@ -25,14 +25,15 @@ import control as ct
 import numpy as np
 
 from . import analysis
+from .arrays import absolute, clip, isnan, select
 from .limits import SurfaceLimits, surface_limits
 from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
 STATES = ("v", "r", "psi", "p", "phi")
 
 
-def wrap(a: float) -> float:
-    """Wrap an angle [rad] to (-pi, pi]."""
+def wrap(a):
+    """Wrap angles [rad] to (-pi, pi] (floats or arrays)."""
     return -((-a + math.pi) % (2 * math.pi) - math.pi)
 
 
@@ -91,13 +92,13 @@ class CourseAutopilot:
     def initial_state(self) -> CourseAutopilotState:
         return CourseAutopilotState(0.0, self.trim_delta_r, math.nan)
 
-    def _reference(self, state: CourseAutopilotState, order: float) -> tuple[float, float]:
+    def _reference(self, state: CourseAutopilotState, order):
         """(reference heading, reference yaw rate): a new order is turned to at ``turn_rate``."""
-        if math.isnan(state.reference) or self.turn_rate <= 0:
-            return order, 0.0
-        gap = wrap(order - state.reference)
-        step = max(-self.turn_rate * self.dt, min(self.turn_rate * self.dt, gap))
-        return wrap(state.reference + step), step / self.dt
+        prev = state.reference
+        start = isnan(prev) | (self.turn_rate <= 0)
+        base = select(start, order, prev)
+        step = clip(wrap(order - base), -self.turn_rate * self.dt, self.turn_rate * self.dt)
+        return select(start, order, wrap(base + step)), select(start, 0.0, step / self.dt)
 
     def step(self, state: CourseAutopilotState, measurement: CourseMeasurement,
              reference: CourseReference):
@@ -106,9 +107,9 @@ class CourseAutopilot:
         order = self.trim_delta_r - (self.k_p * e + self.k_d * (measurement.r - ref_rate)
                                      + self.k_i * state.integral)
         limited = self.rudder.apply(order, state.delta_r, self.dt)
-        integral = state.integral
-        if abs(limited) < self.rudder.max_angle - 1e-12:
-            integral = float(np.clip(integral + e * self.dt, -self.integral_limit, self.integral_limit))
+        integral = select(absolute(limited) < self.rudder.max_angle - 1e-12,
+                          clip(state.integral + e * self.dt, -self.integral_limit, self.integral_limit),
+                          state.integral)
         return CourseAutopilotState(integral, limited, ref), limited
 
     def linear_gain(self) -> np.ndarray:

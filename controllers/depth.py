@@ -35,6 +35,7 @@ import numpy as np
 import scipy.optimize
 
 from . import analysis
+from .arrays import absolute, clip, isnan, matvec, select, sin, stack
 from .limits import SurfaceLimits, surface_limits
 from subsim_ctrl.signals import DepthMeasurement, DepthReference, PlaneCommand
 
@@ -89,24 +90,26 @@ class _Common:
         """Start with zero integral and the planes at their trim angles."""
         return DepthAutopilotState(0.0, self.trim_delta_s, self.trim_delta_b, math.nan)
 
-    def _reference(self, state: DepthAutopilotState, reference: DepthReference) -> float:
+    def _reference(self, state: DepthAutopilotState, reference: DepthReference):
         """The depth order after the first-order reference filter (starts at the first order)."""
-        if math.isnan(state.reference) or self.reference_time_constant <= 0:
-            return float(reference.depth)
-        a = min(self.dt / self.reference_time_constant, 1.0)
-        return state.reference + a * (reference.depth - state.reference)
+        tau = self.reference_time_constant
+        a = select(tau > 0, clip(self.dt / (tau + 1e-300), 0.0, 1.0), 1.0)
+        prev = state.reference
+        filtered = prev + a * (reference.depth - prev)
+        return select(isnan(prev), reference.depth, filtered)
 
-    def _finish(self, state: DepthAutopilotState, ds: float, db: float, error: float,
-                reference: float):
-        """Apply limits, update the integral with anti-windup (frozen while a plane is at its limit)."""
+    def _finish(self, state: DepthAutopilotState, ds, db, error, reference):
+        """Apply limits, update the integral with anti-windup (frozen while a plane is at its limit).
+
+        Works for one boat (floats) and for a stacked batch (arrays, limits per boat).
+        """
         ds_l = self.stern.apply(ds, state.delta_s, self.dt)
-        db_l = self.bow.apply(db, state.delta_b, self.dt) if self.bow.max_angle > 0 else 0.0
-        saturated = (abs(ds_l) >= self.stern.max_angle - 1e-12
-                     or (self.bow.max_angle > 0 and abs(db_l) >= self.bow.max_angle - 1e-12))
-        integral = state.integral
-        if not saturated:
-            integral = float(np.clip(integral + error * self.dt, -self.integral_limit, self.integral_limit))
-        return DepthAutopilotState(integral, ds_l, db_l, reference), PlaneCommand(ds_l, db_l)
+        db_l = self.bow.apply(db, state.delta_b, self.dt)
+        saturated = ((absolute(ds_l) >= self.stern.max_angle - 1e-12)
+                     | ((self.bow.max_angle > 0) & (absolute(db_l) >= self.bow.max_angle - 1e-12)))
+        integral = select(saturated, state.integral,
+                          clip(state.integral + error * self.dt, -self.integral_limit, self.integral_limit))
+        return (DepthAutopilotState(integral, ds_l, db_l, reference), PlaneCommand(ds_l, db_l))
 
     # --- linear analysis (unsaturated) ----------------------------------------------------------
     def linear_gain(self) -> np.ndarray:
@@ -195,10 +198,10 @@ class LQRDepthAutopilot(_Common):
         ref = self._reference(state, reference)
         error = m.depth - ref
         dtheta = m.theta - self.trim_theta
-        w = m.depth_rate + m.speed * math.sin(m.theta)    # from z' = w cos(theta) - u sin(theta)
-        x = np.array([w, m.q, error, dtheta, state.integral])
-        u = -self.K @ x - self.K_b * m.heave_bias
-        return self._finish(state, self.trim_delta_s + u[0], self.trim_delta_b + u[1], error, ref)
+        w = m.depth_rate + m.speed * sin(m.theta)         # from z' = w cos(theta) - u sin(theta)
+        x = stack(w, m.q, error, dtheta, state.integral)
+        u = -matvec(self.K, x) - self.K_b * np.asarray(m.heave_bias)[..., None]
+        return self._finish(state, self.trim_delta_s + u[..., 0], self.trim_delta_b + u[..., 1], error, ref)
 
 
 @dataclass(frozen=True)
@@ -219,10 +222,10 @@ class SuccessiveLoopDepthAutopilot(_Common):
         m = measurement
         ref = self._reference(state, reference)
         error = m.depth - ref
-        theta_order = self.trim_theta + float(np.clip(self.K_z * error + self.K_i * state.integral,
-                                                      -self.theta_max, self.theta_max))
+        theta_order = self.trim_theta + clip(self.K_z * error + self.K_i * state.integral,
+                                             -self.theta_max, self.theta_max)
         ds = self.trim_delta_s + self.K_theta * (m.theta - theta_order) + self.K_q * m.q
-        w = m.depth_rate + m.speed * math.sin(m.theta)    # heave velocity from z' = w cos(theta) - u sin(theta)
+        w = m.depth_rate + m.speed * sin(m.theta)         # heave velocity from z' = w cos(theta) - u sin(theta)
         db = self.trim_delta_b + self.K_bz * error + self.K_bw * w
         return self._finish(state, ds, db, error, ref)
 

@@ -24,10 +24,9 @@ def design_for(model, scenario) -> Controllers:
     dt = 1.0 / scenario.controller_rate_hz
     depth_ap = {"lqr": depth.design_lqr, "pid": depth.design_pid}.get(scenario.depth_autopilot)
     course_ap = {"lqr": course.design_lqr, "pid": course.design_pid}.get(scenario.course_autopilot)
-    if scenario.seaway_enabled:
-        sea = seaway_for(scenario)
-    else:
-        sea = None
+    # the estimator is designed for the sea state, not for the run's realisation of it: a fixed
+    # design seed keeps a case's controllers the same whatever seed (or batch) it runs with
+    sea = seaway_for(scenario.replace(seed=0)) if scenario.seaway_enabled else None
     if scenario.estimator == "kalman":
         est = kalman_depth.design(vert, sea_state=None if sea else 3, seaway=sea, dt=dt, steady_state=True)
     elif scenario.estimator == "notch":

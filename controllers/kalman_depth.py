@@ -39,6 +39,8 @@ from subsim_ctrl.sensors import DepthGauge, InertialUnit
 
 from subsim_ctrl.signals import DepthMeasurement, DepthSensors, PlaneCommand
 
+from .arrays import cos, matvec, quadratic, sin, stack
+
 STATES = ("w", "q", "z", "theta", "b", "xi_z", "xi_z_dot", "xi_t", "xi_t_dot")
 MEASUREMENTS = ("gauge", "theta", "q")
 
@@ -116,12 +118,12 @@ class KalmanDepthEstimator:
         Returns (new state, low-frequency DepthMeasurement for the autopilot). Inputs are
         not modified; the filterpy object is scratch, loaded from ``state`` every call.
         """
-        u = np.array([command.delta_s - self.trim_delta_s, command.delta_b - self.trim_delta_b])
-        z = np.array([measurement.gauge - self.trim_gauge, measurement.theta - self.trim_theta, measurement.q])
-        if self.steady_state:
-            x_prior = self.F @ state.x + self.B @ u
-            y = z - self.H @ x_prior
-            new = KalmanState(x_prior + self._K @ y, state.P, float(y @ self._SI @ y))
+        u = stack(command.delta_s - self.trim_delta_s, command.delta_b - self.trim_delta_b)
+        z = stack(measurement.gauge - self.trim_gauge, measurement.theta - self.trim_theta, measurement.q)
+        if self.steady_state:       # also a stacked batch: F (n, 9, 9), x (n, 9) ...
+            x_prior = matvec(self.F, state.x) + matvec(self.B, u)
+            y = z - matvec(self.H, x_prior)
+            new = KalmanState(x_prior + matvec(self._K, y), state.P, quadratic(y, self._SI))
             return new, self.estimate(new, measurement.speed)
         kf = self._kf
         kf.x = state.x.reshape(-1, 1).copy()
@@ -135,19 +137,22 @@ class KalmanDepthEstimator:
 
     def estimate(self, state: KalmanState, speed: float) -> DepthMeasurement:
         """The low-frequency estimate as the autopilot's measurement."""
-        w, q, z, th = state.x[:4]
+        x = state.x
+        w, q, z, th = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
         theta = self.trim_theta + th
         depth = self.trim_depth + z
-        depth_rate = w * math.cos(theta) - speed * math.sin(theta)
-        return DepthMeasurement(depth, depth_rate, theta, q, speed, float(state.x[STATES.index("b")]))
+        if x.ndim == 1:
+            w, q, depth, theta = float(w), float(q), float(depth), float(theta)
+        depth_rate = w * cos(theta) - speed * sin(theta)
+        return DepthMeasurement(depth, depth_rate, theta, q, speed, x[..., STATES.index("b")])
 
     def wave_estimate(self, state: KalmanState) -> tuple[float, float]:
         """(wave part of the gauge reading [m], wave part of pitch [rad])."""
-        return float(state.x[STATES.index("xi_z")]), float(state.x[STATES.index("xi_t")])
+        return state.x[..., STATES.index("xi_z")], state.x[..., STATES.index("xi_t")]
 
     def bias_estimate(self, state: KalmanState) -> float:
         """Heave-acceleration bias [m/s^2] (negative: pulled toward the surface)."""
-        return float(state.x[STATES.index("b")])
+        return state.x[..., STATES.index("b")]
 
     # --- analysis ----------------------------------------------------------------------------
     def _converge(self, iterations: int = 5000):

@@ -2,12 +2,15 @@
 
 The controller limits its own orders so that what it asks for is achievable,
 and uses the limited order for anti-windup; the plant's actuator model (lag,
-jams) is a separate sub-model on the plant side.
+jams) is a separate sub-model on the plant side. Works on floats and on arrays
+(a batch of boats, limits per boat).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from .arrays import clip
 
 
 @dataclass(frozen=True)
@@ -20,8 +23,8 @@ class SurfaceLimits:
     def apply(self, order: float, previous: float, dt: float) -> float:
         """Clip ``order`` to +-max_angle and to max_rate * dt from ``previous``."""
         step = self.max_rate * dt
-        limited = min(max(order, previous - step), previous + step)
-        return float(min(max(limited, -self.max_angle), self.max_angle))
+        limited = clip(order, previous - step, previous + step)
+        return clip(limited, -self.max_angle, self.max_angle)
 
 
 def surface_limits(boat, name: str) -> SurfaceLimits:

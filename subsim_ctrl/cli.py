@@ -224,9 +224,59 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_review(args) -> int:
+    if Path(args.log).is_dir():
+        from .campaign import save_summary_plots, summary_text
+
+        print(summary_text(args.log))
+        print(f"\nsummary plots: {save_summary_plots(args.log)}")
+        return 0
     from .review import review_text
 
     print(review_text(args.log, args.against))
+    return 0
+
+
+def _grid(text: str, kind=float) -> tuple:
+    from .errors import ScenarioError
+
+    try:
+        if ":" in text:
+            a, b, c = (float(v) for v in text.split(":"))
+            n = int(round((b - a) / c)) + 1
+            return tuple(kind(a + i * c) for i in range(n))
+        return tuple(kind(float(v)) for v in text.split(","))
+    except ValueError:
+        raise ScenarioError(f"expected start:stop:step or a comma list, got {text!r}") from None
+
+
+def _cmd_campaign(args) -> int:
+    from controllers.for_batch import design_batch
+
+    from .campaign import CampaignSpec, run_campaign, save_summary_plots, summary_text
+
+    folder = args.resume or args.out
+    seeds = tuple(range(1, int(args.seeds) + 1)) if args.seeds.isdigit() else _grid(args.seeds, int)
+    spec = CampaignSpec(scenario=args.scenario, boat=args.boat, sea_states=_grid(args.sea_states, int),
+                        headings_deg=_grid(args.headings_deg), speeds_kn=_grid(args.speeds_kn), seeds=seeds,
+                        duration=args.duration, depth=args.depth, chunk_size=args.chunk)
+
+    def progress(done, total, elapsed):
+        if args.quiet:
+            return
+        eta = elapsed / max(done - progress.start, 1) * (total - done) if done > progress.start else float("nan")
+        print(f"\rcampaign [{'#' * int(30 * done / total):<30}] {done}/{total} cases  {elapsed:6.0f} s, "
+              f"~{eta:5.0f} s left", end="", file=sys.stderr, flush=True)
+        if done >= total:
+            print(file=sys.stderr)
+    progress.start = None
+
+    def first(done, total, elapsed):
+        progress.start = done if progress.start is None else progress.start
+        progress(done, total, elapsed)
+
+    run_campaign(spec, folder, design_batch, scheduler=args.scheduler, resume=bool(args.resume), progress=first)
+    print(summary_text(folder))
+    print(f"\nresults: {Path(folder).resolve()}/chunks/*.parquet\nsummary plots: {save_summary_plots(folder)}")
     return 0
 
 
@@ -388,6 +438,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", action="store_true")
     p.add_argument("--out", default=None)
     p.set_defaults(func=_cmd_manoeuvre)
+
+    p = sub.add_parser("campaign", help="many seaway cases, batched locally or on a Dask cluster")
+    p.add_argument("scenario", nargs="?", default="periscope-depth")
+    p.add_argument("--boat", default=None)
+    p.add_argument("--sea-states", default="3,4,5,6")
+    p.add_argument("--headings-deg", default="0:180:45")
+    p.add_argument("--speeds-kn", default="4,6,8")
+    p.add_argument("--seeds", default="20", help="a count (1..N) or a list")
+    p.add_argument("--duration", type=float, default=None)
+    p.add_argument("--depth", type=float, default=None)
+    p.add_argument("--chunk", type=int, default=100, help="cases per batch / Dask task")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://head-node:8786")
+    p.add_argument("--out", default="runs/campaign")
+    p.add_argument("--resume", default=None, help="carry on in this campaign folder")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_campaign)
 
     p = sub.add_parser("review", help="metrics recomputed from a run log, optionally against another")
     p.add_argument("log")

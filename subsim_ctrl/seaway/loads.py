@@ -37,7 +37,9 @@ import numpy as np
 
 from ..layout import N_FORCES, N_STATES
 
-N_STATIONS = 24
+N_STATIONS = 16
+#: Components attenuated below e^-ATTENUATION_CUTOFF (1e-6 of their amplitude) at the hull are left out.
+ATTENUATION_CUTOFF = 14.0
 #: Appendage kinds: 0 = horizontal surface (lift along body z), 1 = vertical (along body y).
 _HORIZONTAL, _VERTICAL = 0, 1
 
@@ -102,7 +104,6 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
     """
     n_st = S.shape[0]
     n_app = apps.shape[0]
-    m = amp.shape[0]
     U = abs(xb[0])
     X0 = xb[6]
     Y0 = xb[7]
@@ -120,6 +121,17 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
     R20 = -sth
     R21 = cth * sph
     R22 = cth * cph
+    # Components are in ascending frequency (and wavenumber). Those whose attenuation at the
+    # shallowest point of the hull and appendages is below e^-ATTENUATION_CUTOFF add nothing:
+    # stop the sums there.
+    reach = max(abs(xi0), abs(xi0 + (n_st - 1) * dxi)) * abs(sth)
+    for a in range(n_app):
+        reach = max(reach, -apps[a, 4])
+    shallowest = Z0 - reach
+    m = amp.shape[0]
+    if shallowest > 0.0:
+        while m > 0 and k[m - 1] * shallowest > ATTENUATION_CUTOFF:
+            m -= 1
     # phasor e^{-k d + i theta} at the first station and its ratio between stations
     pr = np.empty(m)
     pi = np.empty(m)
@@ -280,3 +292,71 @@ class WaveLoads:
         kernel(float(t), xb, *self._comp, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho,
                st.appendages, self._app_fac, self._prods, out1, out2)
         return out1.reshape(shape + (N_FORCES,)), out2.reshape(shape + (N_FORCES,))
+
+
+@numba.njit(parallel=True, cache=True)
+def _wave_loads_stacked(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
+                        apps, app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1, out2):
+    """Each boat in its own seaway: component arrays (n, m), app_fac (n, n_app, m)."""
+    for b in numba.prange(x.shape[0]):
+        _boat_loads(t, x[b], amp[b], omega[b], k[b], cosd[b], sind[b], phase[b], xi0, dxi, S, m_a, dm_a,
+                    rho, apps, app_fac[b], aw[b], awc[b], aws[b], aw2c[b], aw2s[b], aw2[b], awkc[b], awks[b],
+                    awk[b], out1[b], out2[b])
+
+
+@numba.njit(parallel=True, cache=True)
+def _heads_stacked(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, out):
+    """Pressure head at one point per boat (x, y, d (n,)), each boat its own components (n, m).
+
+    With d = 0 and second_order False this is the surface elevation."""
+    for b in numba.prange(x.shape[0]):
+        s = 0.0
+        db = max(d[b], 0.0)
+        for i in range(amp.shape[1]):
+            if k[b, i] * db > ATTENUATION_CUTOFF:      # ascending wavenumbers: the rest add nothing
+                break
+            e = math.exp(-k[b, i] * db) if db > 0.0 else 1.0
+            s += amp[b, i] * e * math.cos(kx[b, i] * x[b] + ky[b, i] * y[b] - omega[b, i] * t + phase[b, i])
+            if second_order:
+                s -= 0.5 * amp[b, i] * amp[b, i] * k[b, i] * e * e
+        out[b] = s
+
+
+class StackedSeaways:
+    """One seaway per boat of a batch (same component count): wave loads and point heads.
+
+    All seaways must have the same number of components; calm members have zero amplitudes.
+    """
+
+    def __init__(self, seaways, boat, n_stations: int = N_STATIONS):
+        m = max(s.n_components for s in seaways)
+        if any(s.n_components not in (0, m) for s in seaways):
+            raise ValueError("stacked seaways need the same number of components (or calm)")
+
+        def col(attr):
+            return np.ascontiguousarray(np.stack([getattr(s, attr) if s.n_components else np.zeros(m)
+                                                  for s in seaways]))
+
+        self.n = len(seaways)
+        self.amp, self.omega, self.k, self.phase = col("amplitude"), col("omega"), col("k"), col("phase")
+        direction = col("direction")
+        self.cosd, self.sind = np.cos(direction), np.sin(direction)
+        self.kx, self.ky = self.k * self.cosd, self.k * self.sind
+        self.strips = hull_strips(boat, n_stations)
+        self.app_fac = np.ascontiguousarray(np.exp(self.strips.appendage_dz[None, :, None] * self.k[:, None, :]))
+        self.prods = _products(self.amp, self.omega, self.k, self.cosd, self.sind)
+
+    def loads(self, t: float, x: np.ndarray, out1: np.ndarray, out2: np.ndarray) -> None:
+        """First-order loads and suction (n, 6) for states x (n, 12)."""
+        st = self.strips
+        _wave_loads_stacked(float(t), x, self.amp, self.omega, self.k, self.cosd, self.sind, self.phase,
+                            st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac,
+                            *self.prods, out1, out2)
+
+    def heads(self, t: float, north, east, depth, second_order: bool = False) -> np.ndarray:
+        """Pressure head (or, at depth 0, elevation) [m] at one point per boat (n,)."""
+        out = np.empty(self.n)
+        _heads_stacked(float(t), np.ascontiguousarray(north, dtype=float), np.ascontiguousarray(east, dtype=float),
+                       np.ascontiguousarray(depth, dtype=float), self.amp, self.k, self.kx, self.ky, self.omega,
+                       self.phase, bool(second_order), out)
+        return out

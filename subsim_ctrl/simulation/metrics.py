@@ -19,6 +19,7 @@ Definitions (times t >= ``warmup`` unless stated):
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -27,10 +28,15 @@ import scipy.signal
 RATE_LIMIT_SHARE = 0.95
 
 
+@functools.lru_cache(maxsize=64)
+def _butter(cutoff_hz: float, fs: float):
+    return scipy.signal.butter(2, cutoff_hz, fs=fs)
+
+
 def _lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
     if len(x) < 16:
         return x.copy()
-    b, a = scipy.signal.butter(2, cutoff_hz, fs=1.0 / dt)
+    b, a = _butter(float(cutoff_hz), round(1.0 / dt, 9))
     return scipy.signal.filtfilt(b, a, x)
 
 

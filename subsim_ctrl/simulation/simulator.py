@@ -3,7 +3,8 @@
 Between controller ticks the plant is integrated with the orders held (zero-order hold):
 each plant step of ``dt`` advances the actuators (lag, rate, angle, jams), the propulsion
 (delays and machinery lag, giving u_c), the ballast tanks, then one RK4 step of the standard
-equations with the wave loads, suction, ballast and stall loads held over the step. At every
+equations with the wave loads, suction, ballast and stall loads held over the step (the wave
+loads sampled at the step's midpoint time, which keeps their phase error second order). At every
 controller tick (``controller_rate_hz``) the sensors are read, the estimator and then the
 autopilots step. Controllers are passed in (designed elsewhere); nothing here imports them.
 
@@ -250,7 +251,7 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
         if max(abs(angles[0]), abs(angles[1]), abs(angles[2])) > stall_angle:
             f += stall_forcing(boat, x[0], angles)
         if loads is not None:
-            loads(t, x, f1, f2)
+            loads(t + 0.5 * dt, x, f1, f2)       # held over the step, sampled at its midpoint
             f += f1[0] + f2[0]
         c2 = _time.perf_counter()
         record(k, x, u_c)

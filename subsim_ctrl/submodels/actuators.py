@@ -45,27 +45,28 @@ def actuator_specs(boat) -> tuple[ActuatorSpec, ...]:
 
 def actuator_step(angles: np.ndarray, orders: np.ndarray, specs, dt: float, t: float,
                   jams: tuple[Jam, ...] = ()) -> np.ndarray:
-    """Advance the surface angles (3,) [rad] over dt [s] toward ``orders`` (3,); returns new angles.
+    """Advance surface angles (..., 3) [rad] over dt [s] toward ``orders`` (..., 3).
 
     Exact first-order response over the step, then rate and angle limits; jammed surfaces
-    head for their jam angle at the rate limit and stay there.
+    head for their jam angle at the rate limit and stay there. One boat or a batch.
     """
-    new = np.empty(3)
-    for i, spec in enumerate(specs):
-        order = min(max(float(orders[i]), -spec.max_angle), spec.max_angle)
-        jammed = [j for j in jams if j.surface == SURFACES[i] and t >= j.time] if jams else ()
-        if jammed:
-            order = jammed[-1].angle
-            step = order - angles[i]
-        elif spec.time_constant > 0:
-            step = (order - angles[i]) * (1.0 - math.exp(-dt / spec.time_constant))
-        else:
-            step = order - angles[i]
-        rate = spec.max_rate * dt
-        step = min(max(step, -rate), rate)
-        limit = spec.max_angle if not jammed else max(spec.max_angle, abs(order))
-        new[i] = min(max(angles[i] + step, -limit), limit)
-    return new
+    max_angle = np.array([s.max_angle for s in specs])
+    max_rate = np.array([s.max_rate for s in specs]) * dt
+    tau = np.array([s.time_constant for s in specs])
+    order = np.clip(orders, -max_angle, max_angle)
+    lag = np.where(tau > 0, 1.0 - np.exp(-dt / np.where(tau > 0, tau, 1.0)), 1.0)
+    step = (order - angles) * lag
+    limit = max_angle
+    if jams:
+        jam_angle = np.full(3, np.nan)
+        for j in jams:
+            if t >= j.time:
+                jam_angle[SURFACES.index(j.surface)] = j.angle
+        jammed = ~np.isnan(jam_angle)
+        step = np.where(jammed, np.nan_to_num(jam_angle) - angles, step)
+        limit = np.where(jammed, np.maximum(max_angle, np.abs(np.nan_to_num(jam_angle))), max_angle)
+    step = np.clip(step, -max_rate, max_rate)
+    return np.clip(angles + step, -limit, limit)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,96 @@
+"""Campaigns: chunks on disk, resume, failures recorded, and the same case alone, batched and on Dask."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from controllers.for_batch import design_batch
+from subsim_ctrl.campaign import CampaignSpec, expand, read_table, run_campaign, summary
+from subsim_ctrl.errors import ScenarioError, TrimError
+
+SPEC = CampaignSpec(sea_states=(3, 5), headings_deg=(0.0, 180.0), speeds_kn=(6.0,), seeds=(1, 2),
+                    duration=40.0, chunk_size=3)
+METRICS = ("depth_error_rms_m", "depth_error_lf_rms_m", "pitch_rms_deg", "delta_s_rms_deg",
+           "delta_b_rate_rms_deg_s", "mast_exposure_mean_m")
+
+
+def by_case(table):
+    d = table.to_pydict()
+    return {cid: {k: d[k][i] for k in d} for i, cid in enumerate(d["case_id"])}
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("campaign")
+    return folder, run_campaign(SPEC, folder, design_batch)
+
+
+def test_every_case_is_a_row_and_chunks_are_on_disk(local):
+    folder, table = local
+    assert table.num_rows == 8 == len(expand(SPEC))
+    chunks = sorted((folder / "chunks").glob("*.parquet"))
+    assert len(chunks) == 3                                # 3 + 3 + 2 cases
+    assert sum(pq.read_table(p).num_rows for p in chunks) == 8
+    assert set(table.column("status").to_pylist()) == {"ok"}
+    s = summary(table)
+    assert s["groups"][(5, 180.0)]["depth_error_rms_m"] > s["groups"][(3, 180.0)]["depth_error_rms_m"]
+
+
+def test_resume_runs_only_what_is_missing(local, tmp_path):
+    folder, table = local
+    import shutil
+    copy = tmp_path / "copy"
+    shutil.copytree(folder, copy)
+    chunks = sorted((copy / "chunks").glob("*.parquet"))
+    lost = set(pq.read_table(chunks[0]).column("case_id").to_pylist())
+    chunks[0].unlink()                                   # an interrupted campaign
+    ran = []
+
+    def design(model, scenarios, cache=None):
+        ran.extend(s.seed for s in scenarios)
+        return design_batch(model, scenarios, cache)
+
+    again = run_campaign(SPEC, copy, design, resume=True)
+    assert again.num_rows == 8
+    assert len(ran) == 2 * len(lost)                     # per-case check plus the batch, lost cases only
+    a, b = by_case(table), by_case(again)
+    for cid in lost:
+        for m in METRICS:
+            assert a[cid][m] == b[cid][m]
+    with pytest.raises(ScenarioError, match="use --resume"):
+        run_campaign(SPEC, copy, design_batch)
+
+
+def test_a_failing_case_is_recorded_not_fatal(tmp_path):
+    spec = CampaignSpec(sea_states=(3,), headings_deg=(0.0,), speeds_kn=(6.0, 8.0), seeds=(1,), duration=20.0,
+                        chunk_size=10)
+
+    def design(model, scenarios, cache=None):
+        if any(abs(s.speed - 8 * 1852 / 3600) < 1e-9 for s in scenarios):
+            raise TrimError("planes past their limit (injected)")
+        return design_batch(model, scenarios, cache)
+
+    table = by_case(run_campaign(spec, tmp_path / "c", design))
+    assert table["ss3-h0-v8-s1"]["status"] == "failed"
+    assert "injected" in table["ss3-h0-v8-s1"]["reason"]
+    assert table["ss3-h0-v6-s1"]["status"] == "ok"
+
+
+def test_same_case_alone_batched_and_on_dask(local, tmp_path):
+    from distributed import Client, LocalCluster
+
+    _, table = local
+    batched = by_case(table)
+    alone_spec = CampaignSpec(sea_states=(5,), headings_deg=(180.0,), speeds_kn=(6.0,), seeds=(2,),
+                              duration=40.0, chunk_size=1)
+    alone = by_case(run_campaign(alone_spec, tmp_path / "alone", design_batch))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        on_dask = by_case(run_campaign(SPEC, tmp_path / "dask", design_batch, scheduler=client))
+    cid = "ss5-h180-v6-s2"
+    for m in METRICS:
+        assert alone[cid][m] == batched[cid][m] == on_dask[cid][m], m
+    for c in batched:
+        assert np.allclose([batched[c][m] for m in METRICS], [on_dask[c][m] for m in METRICS], rtol=0, atol=0)
