@@ -11,42 +11,42 @@ import math
 import numpy as np
 
 
-def _scalar(*values) -> bool:
-    return all(isinstance(v, (float, int)) or (isinstance(v, np.generic)) for v in values)
+#: Types that take the scalar path (a type lookup is far cheaper than isinstance chains).
+_SCALAR_TYPES = frozenset({float, int, bool, np.float64, np.float32, np.int64, np.int32, np.bool_})
 
 
 def clip(x, lo, hi):
-    if _scalar(x, lo, hi):
+    if type(x) in _SCALAR_TYPES and type(lo) in _SCALAR_TYPES and type(hi) in _SCALAR_TYPES:
         return min(max(x, lo), hi)
     return np.clip(x, lo, hi)
 
 
 def select(condition, a, b):
     """a where condition else b."""
-    if _scalar(condition, a, b):
+    if type(condition) in _SCALAR_TYPES and type(a) in _SCALAR_TYPES and type(b) in _SCALAR_TYPES:
         return a if condition else b
     return np.where(condition, a, b)
 
 
 def isnan(x):
-    return math.isnan(x) if _scalar(x) else np.isnan(x)
+    return math.isnan(x) if type(x) in _SCALAR_TYPES else np.isnan(x)
 
 
 def sin(x):
-    return math.sin(x) if _scalar(x) else np.sin(x)
+    return math.sin(x) if type(x) in _SCALAR_TYPES else np.sin(x)
 
 
 def cos(x):
-    return math.cos(x) if _scalar(x) else np.cos(x)
+    return math.cos(x) if type(x) in _SCALAR_TYPES else np.cos(x)
 
 
 def absolute(x):
-    return abs(x) if _scalar(x) else np.abs(x)
+    return abs(x) if type(x) in _SCALAR_TYPES else np.abs(x)
 
 
 def stack(*values) -> np.ndarray:
     """(..., k) array of the values (broadcast)."""
-    if _scalar(*values):
+    if all(type(v) in _SCALAR_TYPES for v in values):
         return np.array(values, dtype=float)
     return np.stack(np.broadcast_arrays(*values), axis=-1)
 

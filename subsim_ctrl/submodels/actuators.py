@@ -10,6 +10,7 @@ ordered angle, hard-over to either side, and fishtailing (alternate +-angle ever
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -43,6 +44,18 @@ def actuator_specs(boat) -> tuple[ActuatorSpec, ...]:
                  for s in SURFACES)
 
 
+@functools.lru_cache(maxsize=32)
+def _constants(specs: tuple, dt: float):
+    """(angle limits, rate limits x dt, lag factor 1 - e^(-dt/tau)), each (3,)."""
+    max_angle = np.array([s.max_angle for s in specs])
+    max_rate = np.array([s.max_rate for s in specs]) * dt
+    tau = np.array([s.time_constant for s in specs])
+    lag = np.where(tau > 0, 1.0 - np.exp(-dt / np.where(tau > 0, tau, 1.0)), 1.0)
+    for a in (max_angle, max_rate, lag):
+        a.flags.writeable = False
+    return max_angle, max_rate, lag
+
+
 def actuator_step(angles: np.ndarray, orders: np.ndarray, specs, dt: float, t: float,
                   jams: tuple[Jam, ...] = ()) -> np.ndarray:
     """Advance surface angles (..., 3) [rad] over dt [s] toward ``orders`` (..., 3).
@@ -50,11 +63,8 @@ def actuator_step(angles: np.ndarray, orders: np.ndarray, specs, dt: float, t: f
     Exact first-order response over the step, then rate and angle limits; jammed surfaces
     head for their jam angle at the rate limit and stay there. One boat or a batch.
     """
-    max_angle = np.array([s.max_angle for s in specs])
-    max_rate = np.array([s.max_rate for s in specs]) * dt
-    tau = np.array([s.time_constant for s in specs])
+    max_angle, max_rate, lag = _constants(tuple(specs), float(dt))
     order = np.clip(orders, -max_angle, max_angle)
-    lag = np.where(tau > 0, 1.0 - np.exp(-dt / np.where(tau > 0, tau, 1.0)), 1.0)
     step = (order - angles) * lag
     limit = max_angle
     if jams:
