@@ -31,6 +31,26 @@ class LoopMargins:
     sensitivity_peak: float     # max |1 / (1 + L(jw))|
 
 
+class StateFeedbackLoops:
+    """Linear analysis shared by the autopilots: the design's plant (A, B), the states it
+    tracks with an integrator (``_tracked`` state index and ``_input_names``), and its linear
+    gain ``linear_gain()`` on [x, xi]."""
+
+    def _augmented(self):
+        C_int = np.zeros((1, np.asarray(self.A).shape[0]))
+        C_int[0, self._tracked] = 1.0
+        return augmented(np.asarray(self.A), np.asarray(self.B), C_int)
+
+    def margins(self) -> list["LoopMargins"]:
+        """Gain and phase margins with the loop broken at each plant input in turn."""
+        A_aug, B_aug = self._augmented()
+        return loop_margins(A_aug, B_aug, self.linear_gain(), self._input_names)
+
+    def closed_loop_poles(self) -> np.ndarray:
+        A_aug, B_aug = self._augmented()
+        return closed_loop_poles(A_aug, B_aug, self.linear_gain())
+
+
 def augmented(A, B, C_int):
     """Plant (A, B) with integrators xi' = C_int x appended: (A_aug, B_aug)."""
     n, m = B.shape

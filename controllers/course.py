@@ -72,7 +72,7 @@ def nomoto(horiz) -> NomotoModel:
 
 
 @dataclass(frozen=True)
-class CourseAutopilot:
+class CourseAutopilot(analysis.StateFeedbackLoops):
     """A heading PID (from pole placement or LQR) with rudder limits and anti-windup."""
 
     k_p: float                  # rad of rudder per rad of heading error
@@ -116,18 +116,8 @@ class CourseAutopilot:
         """K (1, 6) on [v, r, psi_err, p, phi, int e]."""
         return np.array([[0.0, self.k_d, self.k_p, 0.0, 0.0, self.k_i]])
 
-    def _augmented(self):
-        C_int = np.zeros((1, 5))
-        C_int[0, STATES.index("psi")] = 1.0
-        return analysis.augmented(self.A, self.B, C_int)
-
-    def margins(self) -> list[analysis.LoopMargins]:
-        A_aug, B_aug = self._augmented()
-        return analysis.loop_margins(A_aug, B_aug, self.linear_gain(), ("delta_r",))
-
-    def closed_loop_poles(self) -> np.ndarray:
-        A_aug, B_aug = self._augmented()
-        return analysis.closed_loop_poles(A_aug, B_aug, self.linear_gain())
+    _tracked = STATES.index("psi")
+    _input_names = ("delta_r",)
 
     def heading_step(self, size: float = math.radians(10.0), t_end: float = 600.0) -> analysis.StepSummary:
         A_aug, B_aug = self._augmented()

@@ -66,7 +66,7 @@ def _has_bow_planes(vert) -> bool:
 
 
 @dataclass(frozen=True)
-class _Common:
+class _Common(analysis.StateFeedbackLoops):
     """Trim, rate and limits shared by both autopilots (SI)."""
 
     speed: float                 # design speed u0 [m/s]
@@ -116,19 +116,8 @@ class _Common:
         """K (2, 5) with orders = trim - K [w, q, z - z_ref, theta - theta0, integral]."""
         raise NotImplementedError
 
-    def _augmented(self):
-        C_int = np.zeros((1, 4))
-        C_int[0, STATES.index("z")] = 1.0
-        return analysis.augmented(self.A, self.B, C_int)
-
-    def margins(self) -> list[analysis.LoopMargins]:
-        """Gain and phase margins with the loop broken at each plane in turn."""
-        A_aug, B_aug = self._augmented()
-        return analysis.loop_margins(A_aug, B_aug, self.linear_gain(), INPUTS)
-
-    def closed_loop_poles(self) -> np.ndarray:
-        A_aug, B_aug = self._augmented()
-        return analysis.closed_loop_poles(A_aug, B_aug, self.linear_gain())
+    _tracked = STATES.index("z")
+    _input_names = INPUTS
 
     def depth_step(self, size: float = 2.0, t_end: float = 600.0) -> analysis.StepSummary:
         """Linear closed-loop response to a depth-order step of ``size`` [m], through the
