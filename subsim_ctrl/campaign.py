@@ -153,6 +153,26 @@ def read_table(folder: str | Path) -> pa.Table:
     return pa.concat_tables(parts, promote_options="default")
 
 
+def write_case_logs(spec: CampaignSpec, folder: str | Path, case_ids, design_one) -> list[Path]:
+    """Per-case .rrd logs for a chosen subset: each case re-run alone with the single-run
+    simulator (same seaway, seed and designs), written to ``folder/rrd/CASE.rrd``."""
+    from .recording import write_run
+    from .simulation.simulator import seaway_for, simulate
+
+    folder = Path(folder)
+    wanted = {c["case_id"]: c for c in expand(spec)}
+    unknown = [cid for cid in case_ids if cid not in wanted]
+    if unknown:
+        raise ScenarioError(f"not cases of this campaign: {', '.join(unknown)}")
+    paths = []
+    for cid in case_ids:
+        s = scenario_for(spec, wanted[cid])
+        model = build_model(load_boat(s.boat))
+        result = simulate(model, s, design_one(model, s))
+        paths.append(write_run(result, folder / "rrd" / f"{cid}.rrd", seaway_for(s)))
+    return paths
+
+
 def run_campaign(spec: CampaignSpec, folder: str | Path, design, scheduler=None, resume: bool = False,
                  progress=None) -> pa.Table:
     """Run (or resume) a campaign into ``folder``; returns the table of all finished cases.

@@ -275,6 +275,15 @@ def _cmd_campaign(args) -> int:
         progress(done, total, elapsed)
 
     run_campaign(spec, folder, design_batch, scheduler=args.scheduler, resume=bool(args.resume), progress=first)
+    if args.rrd:
+        from controllers.for_scenario import design_for
+
+        from .campaign import expand, write_case_logs
+
+        ids = ([c["case_id"] for c in expand(spec)][:int(args.rrd)] if args.rrd.isdigit()
+               else args.rrd.split(","))
+        for p in write_case_logs(spec, folder, ids, design_for):
+            print(f"case log: {p}")
     print(summary_text(folder))
     print(f"\nresults: {Path(folder).resolve()}/chunks/*.parquet\nsummary plots: {save_summary_plots(folder)}")
     return 0
@@ -452,6 +461,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://head-node:8786")
     p.add_argument("--out", default="runs/campaign")
     p.add_argument("--resume", default=None, help="carry on in this campaign folder")
+    p.add_argument("--rrd", default=None, help="per-case .rrd logs: a count (the first N cases) or case ids")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_campaign)
 

@@ -94,3 +94,21 @@ def test_same_case_alone_batched_and_on_dask(local, tmp_path):
         assert alone[cid][m] == batched[cid][m] == on_dask[cid][m], m
     for c in batched:
         assert np.allclose([batched[c][m] for m in METRICS], [on_dask[c][m] for m in METRICS], rtol=0, atol=0)
+
+
+def test_case_logs_for_a_subset(local, tmp_path):
+    from controllers.for_scenario import design_for
+    from subsim_ctrl.campaign import write_case_logs
+    from subsim_ctrl.recording import read_run
+
+    folder, table = local
+    (path,) = write_case_logs(SPEC, tmp_path, ["ss5-h180-v6-s2"], design_for)
+    back = read_run(path)
+    assert back.metadata["seed"] == 2 and path.name == "ss5-h180-v6-s2.rrd"
+    from subsim_ctrl.review import logged_metrics
+    m = logged_metrics(back)
+    row = by_case(table)["ss5-h180-v6-s2"]
+    # the single-run simulator at the campaign's dt and rate reproduces the batch's numbers
+    assert m["depth_error_rms_m"] == pytest.approx(row["depth_error_rms_m"], rel=1e-9)
+    with pytest.raises(ScenarioError, match="not cases of this campaign"):
+        write_case_logs(SPEC, tmp_path, ["nope"], design_for)

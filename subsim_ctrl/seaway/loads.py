@@ -36,6 +36,7 @@ import numba
 import numpy as np
 
 from ..layout import N_FORCES, N_STATES
+from .trig import sincos
 
 N_STATIONS = 16
 #: Components attenuated below e^-ATTENUATION_CUTOFF (1e-6 of their amplitude) at the hull are left out.
@@ -91,6 +92,7 @@ def hull_strips(boat, n_stations: int = N_STATIONS) -> HullStrips:
 _FASTMATH = {"reassoc", "contract", "nsz"}
 
 
+
 @numba.njit(cache=True, fastmath=_FASTMATH)
 def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
                 apps, app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1, out2):
@@ -144,11 +146,13 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
         rate_im = ki * horiz
         mag = math.exp(-ki * Z0 + xi0 * rate_re)
         arg = ki * (X0 * cosd[i] + Y0 * sind[i]) - omega[i] * t + phase[i] + xi0 * rate_im
-        pr[i] = mag * math.cos(arg)
-        pi[i] = mag * math.sin(arg)
+        sa, ca = sincos(arg)
+        pr[i] = mag * ca
+        pi[i] = mag * sa
         smag = math.exp(dxi * rate_re)
-        sr[i] = smag * math.cos(dxi * rate_im)
-        si[i] = smag * math.sin(dxi * rate_im)
+        ss, cs = sincos(dxi * rate_im)
+        sr[i] = smag * cs
+        si[i] = smag * ss
     F1 = np.zeros(6)
     F2 = np.zeros(6)
     app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
@@ -304,7 +308,7 @@ def _wave_loads_stacked(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a
                     awk[b], out1[b], out2[b])
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, fastmath=_FASTMATH)
 def _heads_stacked(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, out):
     """Pressure head at one point per boat (x, y, d (n,)), each boat its own components (n, m).
 
@@ -316,7 +320,7 @@ def _heads_stacked(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, out):
             if k[b, i] * db > ATTENUATION_CUTOFF:      # ascending wavenumbers: the rest add nothing
                 break
             e = math.exp(-k[b, i] * db) if db > 0.0 else 1.0
-            s += amp[b, i] * e * math.cos(kx[b, i] * x[b] + ky[b, i] * y[b] - omega[b, i] * t + phase[b, i])
+            s += amp[b, i] * e * sincos(kx[b, i] * x[b] + ky[b, i] * y[b] - omega[b, i] * t + phase[b, i])[1]
             if second_order:
                 s -= 0.5 * amp[b, i] * amp[b, i] * k[b, i] * e * e
         out[b] = s

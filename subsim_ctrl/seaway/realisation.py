@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import ScenarioError
 from . import spectra
 from .seastates import sea_state
+from .trig import sincos
 
 DEFAULT_COMPONENTS = 300
 #: Frequency band as multiples of the peak frequency.
@@ -39,20 +40,20 @@ def _read_only(a) -> np.ndarray:
     return a
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
 def _point_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
     """Pressure head [m] at one point: first order, plus the mean second order if asked."""
     s = 0.0
     d = max(d, 0.0)
     for i in range(amp.shape[0]):
         e = math.exp(-k[i] * d)
-        s += amp[i] * e * math.cos(kx[i] * x + ky[i] * y - omega[i] * t + phase[i])
+        s += amp[i] * e * sincos(kx[i] * x + ky[i] * y - omega[i] * t + phase[i])[1]
         if second_order:
             s -= 0.5 * amp[i] * amp[i] * k[i] * e * e
     return s
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
 def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
     """out[j] = sum_i weights_i e^{-k_i d_j} f(theta_ij), f = cos or sin, at points j (flat arrays)."""
     for j in range(x.shape[0]):
@@ -61,18 +62,19 @@ def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
         for i in range(weights.shape[0]):
             th = kx[i] * x[j] + ky[i] * y[j] - omega[i] * t[j] + phase[i]
             e = math.exp(-k[i] * dj) if dj > 0.0 else 1.0
-            s += weights[i] * e * (math.sin(th) if use_sin else math.cos(th))
+            sn, cs = sincos(th)
+            s += weights[i] * e * (sn if use_sin else cs)
         out[j] = s
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
 def _heads(t, x, y, d, amp, k, kx, ky, omega, phase, out):
     """First-order pressure head sum a e^{-k d} cos(theta) at points (n,) -> out (n,)."""
     for j in range(x.shape[0]):
         s = 0.0
         dj = max(d[j], 0.0)
         for i in range(amp.shape[0]):
-            s += amp[i] * math.exp(-k[i] * dj) * math.cos(kx[i] * x[j] + ky[i] * y[j] - omega[i] * t + phase[i])
+            s += amp[i] * math.exp(-k[i] * dj) * sincos(kx[i] * x[j] + ky[i] * y[j] - omega[i] * t + phase[i])[1]
         out[j] = s
 
 

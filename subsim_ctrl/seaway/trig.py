@@ -1,0 +1,41 @@
+"""A vectorisable sine-cosine for the wave kernels.
+
+The library's scalar sin and cos were most of the cost of the wave loads and the gauge's
+pressure head (four per wave component per boat per step). Written out in plain arithmetic
+(quadrant reduction, then polynomials), the loops over components vectorise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+_FASTMATH = {"reassoc", "contract", "nsz"}
+_TWO_OVER_PI = 2.0 / math.pi
+_PI2_HI = 1.5707963267341256       # pi/2 split for the Cody-Waite reduction (hi + lo)
+_PI2_LO = 6.077100506506192e-11
+# Taylor coefficients of sin and cos on |r| <= pi/4: truncation error below 1e-12
+_S = (-1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800)
+_C = (-0.5, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200)
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def sincos(x):
+    """(sin x, cos x) to about 1e-12 for |x| up to ~1e5 rad, in plain arithmetic.
+
+    Written out (quadrant reduction, then polynomials) so that loops over wave components
+    vectorise: the library's scalar sin and cos were most of the wave-load cost.
+    """
+    q = math.floor(x * _TWO_OVER_PI + 0.5)
+    r = (x - q * _PI2_HI) - q * _PI2_LO
+    r2 = r * r
+    sn = r * (1.0 + r2 * (_S[0] + r2 * (_S[1] + r2 * (_S[2] + r2 * (_S[3] + r2 * (_S[4] + r2 * _S[5]))))))
+    cs = 1.0 + r2 * (_C[0] + r2 * (_C[1] + r2 * (_C[2] + r2 * (_C[3] + r2 * (_C[4] + r2 * (_C[5] + r2 * _C[6]))))))
+    quadrant = q - 4.0 * math.floor(q * 0.25)          # 0, 1, 2, 3
+    swap = (quadrant == 1.0) | (quadrant == 3.0)
+    s_out = cs if swap else sn
+    c_out = sn if swap else cs
+    s_sign = -1.0 if (quadrant == 2.0) | (quadrant == 3.0) else 1.0
+    c_sign = -1.0 if (quadrant == 1.0) | (quadrant == 2.0) else 1.0
+    return s_sign * s_out, c_sign * c_out
