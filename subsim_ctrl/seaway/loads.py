@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from ..layout import N_FORCES, N_STATES
-from .trig import sincos
+from .trig import exp, sincos
 
 N_STATIONS = 16
 #: Components attenuated below e^-ATTENUATION_CUTOFF (1e-6 of their amplitude) at the hull are left out.
@@ -144,12 +144,12 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
         horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
         rate_re = -ki * R20                         # d(-k depth)/d xi = k sin(theta)
         rate_im = ki * horiz
-        mag = math.exp(-ki * Z0 + xi0 * rate_re)
+        mag = exp(-ki * Z0 + xi0 * rate_re)
         arg = ki * (X0 * cosd[i] + Y0 * sind[i]) - omega[i] * t + phase[i] + xi0 * rate_im
         sa, ca = sincos(arg)
         pr[i] = mag * ca
         pi[i] = mag * sa
-        smag = math.exp(dxi * rate_re)
+        smag = exp(dxi * rate_re)
         ss, cs = sincos(dxi * rate_im)
         sr[i] = smag * cs
         si[i] = smag * ss
@@ -319,7 +319,7 @@ def _heads_stacked(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, out):
         for i in range(amp.shape[1]):
             if k[b, i] * db > ATTENUATION_CUTOFF:      # ascending wavenumbers: the rest add nothing
                 break
-            e = math.exp(-k[b, i] * db) if db > 0.0 else 1.0
+            e = exp(-k[b, i] * db) if db > 0.0 else 1.0
             s += amp[b, i] * e * sincos(kx[b, i] * x[b] + ky[b, i] * y[b] - omega[b, i] * t + phase[b, i])[1]
             if second_order:
                 s -= 0.5 * amp[b, i] * amp[b, i] * k[b, i] * e * e

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 _FASTMATH = {"reassoc", "contract", "nsz"}
 _TWO_OVER_PI = 2.0 / math.pi
@@ -39,3 +40,37 @@ def sincos(x):
     s_sign = -1.0 if (quadrant == 2.0) | (quadrant == 3.0) else 1.0
     c_sign = -1.0 if (quadrant == 1.0) | (quadrant == 2.0) else 1.0
     return s_sign * s_out, c_sign * c_out
+
+
+_LOG2E = 1.4426950408889634
+_LN2_HI = 0.6931471803691238        # ln 2 split for the reduction (hi + lo)
+_LN2_LO = 1.9082149292705877e-10
+_E12, _E11, _E10, _E9, _E8, _E7, _E6, _E5, _E4, _E3, _E2 = (1.0 / math.factorial(i) for i in range(12, 1, -1))
+#: 2^n for n = -1022 ... 1023, looked up (a gather vectorises; the library call does not)
+_POW2 = np.ldexp(1.0, np.arange(-1022, 1024))
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def exp(x):
+    """e^x to about 1e-15 relative for -700 <= x <= 700 (0 below), in plain arithmetic.
+
+    e^x = 2^n e^r with |r| <= ln2 / 2: Taylor series to r^12, and 2^n from a table.
+    """
+    if x < -700.0:
+        return 0.0
+    n = math.floor(x * _LOG2E + 0.5)
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    p = _E12
+    p = p * r + _E11
+    p = p * r + _E10
+    p = p * r + _E9
+    p = p * r + _E8
+    p = p * r + _E7
+    p = p * r + _E6
+    p = p * r + _E5
+    p = p * r + _E4
+    p = p * r + _E3
+    p = p * r + _E2
+    p = p * r + 1.0
+    p = p * r + 1.0
+    return p * _POW2[int(n) + 1022]
