@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 
@@ -51,15 +52,53 @@ def stack(*values) -> np.ndarray:
     return np.stack(np.broadcast_arrays(*values), axis=-1)
 
 
+@numba.njit(cache=True)
+def _row(A, x, i):
+    s = 0.0
+    for j in range(x.shape[0]):
+        s += A[i, j] * x[j]
+    return s
+
+
+@numba.njit(cache=True)
+def _matvec(A, x, out):
+    """out[b] = A[b] x[b], or A x[b] when A is 2-D; sums in index order."""
+    for b in range(x.shape[0]):
+        Ab = A if A.ndim == 2 else A[b]
+        for i in range(out.shape[1]):
+            out[b, i] = _row(Ab, x[b], i)
+
+
+@numba.njit(cache=True)
+def _matvec_one(A, x):
+    out = np.empty(A.shape[0])
+    for i in range(A.shape[0]):
+        out[i] = _row(A, x, i)
+    return out
+
+
 def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A x for one boat (A (m, n), x (n,)) or a stacked batch (A (b, m, n) or (m, n), x (b, n))."""
+    """A x for one boat (A (m, n), x (n,)) or a stacked batch (A (b, m, n) or (m, n), x (b, n)).
+
+    A plain loop in a fixed summation order: BLAS kernels pick their code path by the memory
+    alignment of the data, so a case's last bits would otherwise depend on its place in a batch.
+    """
+    x = np.asarray(x, dtype=float)
     if x.ndim == 1 and A.ndim == 2:
-        return A @ x
-    return (A @ x[..., None])[..., 0]
+        return _matvec_one(A, x)
+    if x.ndim == 1:
+        x = np.broadcast_to(x, A.shape[:-2] + x.shape)
+    out = np.empty(x.shape[:-1] + (A.shape[-2],))
+    _matvec(A, np.ascontiguousarray(x), out)
+    return out
 
 
 def quadratic(y: np.ndarray, S: np.ndarray):
-    """y' S y for one boat or a batch."""
-    if y.ndim == 1 and S.ndim == 2:
-        return float(y @ S @ y)
-    return (y[..., None, :] @ S @ y[..., :, None])[..., 0, 0]
+    """y' S y for one boat or a batch (same fixed order as :func:`matvec`)."""
+    v = matvec(S, y)
+    if y.ndim == 1:
+        return float(y[0] * v[0] + sum(float(a * b) for a, b in zip(y[1:], v[1:])))
+    out = y[..., 0] * v[..., 0]
+    for j in range(1, y.shape[-1]):
+        out = out + y[..., j] * v[..., j]
+    return out
