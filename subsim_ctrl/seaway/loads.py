@@ -89,7 +89,7 @@ def hull_strips(boat, n_stations: int = N_STATIONS) -> HullStrips:
                       appendages=apps, appendage_dz=np.array(dz, dtype=float))
 
 
-_FASTMATH = {"reassoc", "contract", "nsz"}
+_FASTMATH = {"contract", "nsz"}     # no "reassoc": see _boat_loads
 
 
 
@@ -100,8 +100,10 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
 
     Component arrays (m,) and their products (aw = a w, awc = a w cos(chi), ...); S, m_a,
     dm_a (n_st,); apps (n_app, 5); app_fac (n_app, m) = e^{k dz} for each appendage height.
-    The station loop is outside the component loop so that the inner loop (over independent
-    components) vectorises; fastmath allows reassociation only, so NaN and infinity still
+    Sums run in component order (fastmath allows FMA contraction but not reassociation), so a
+    boat's loads are bit-identical whether the kernel was compiled in this process or loaded
+    from numba's cache: with reassociated (vectorised) sums the last bits differed between the
+    two, and a campaign case gave a different number on a Dask worker. NaN and infinity
     propagate to the simulator's finiteness check.
     """
     n_st = S.shape[0]

@@ -40,7 +40,7 @@ def _read_only(a) -> np.ndarray:
     return a
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+@numba.njit(cache=True, fastmath={"contract", "nsz"})
 def _point_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
     """Pressure head [m] at one point: first order, plus the mean second order if asked."""
     s = 0.0
@@ -53,7 +53,7 @@ def _point_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
     return s
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+@numba.njit(cache=True, fastmath={"contract", "nsz"})
 def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
     """out[j] = sum_i weights_i e^{-k_i d_j} f(theta_ij), f = cos or sin, at points j (flat arrays)."""
     for j in range(x.shape[0]):
@@ -67,7 +67,7 @@ def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
         out[j] = s
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+@numba.njit(cache=True, fastmath={"contract", "nsz"})
 def _heads(t, x, y, d, amp, k, kx, ky, omega, phase, out):
     """First-order pressure head sum a e^{-k d} cos(theta) at points (n,) -> out (n,)."""
     for j in range(x.shape[0]):

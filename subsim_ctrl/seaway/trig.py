@@ -2,7 +2,8 @@
 
 The library's scalar sin and cos were most of the cost of the wave loads and the gauge's
 pressure head (four per wave component per boat per step). Written out in plain arithmetic
-(quadrant reduction, then polynomials), the loops over components vectorise.
+(quadrant reduction, then polynomials), the per-component set-up loops vectorise. No
+reassociation is allowed, so results do not depend on how the compiler vectorised them.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import math
 import numba
 import numpy as np
 
-_FASTMATH = {"reassoc", "contract", "nsz"}
+_FASTMATH = {"contract", "nsz"}
 _TWO_OVER_PI = 2.0 / math.pi
 _PI2_HI = 1.5707963267341256       # pi/2 split for the Cody-Waite reduction (hi + lo)
 _PI2_LO = 6.077100506506192e-11
