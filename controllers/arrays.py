@@ -102,3 +102,10 @@ def quadratic(y: np.ndarray, S: np.ndarray):
     for j in range(1, y.shape[-1]):
         out = out + y[..., j] * v[..., j]
     return out
+
+
+def read_only(a) -> np.ndarray:
+    """A float copy of ``a`` that cannot be written (design matrices stored on frozen records)."""
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a

@@ -25,7 +25,7 @@ import control as ct
 import numpy as np
 
 from . import analysis
-from .arrays import absolute, clip, isnan, select
+from .arrays import absolute, clip, isnan, read_only, select
 from .limits import SurfaceLimits, surface_limits
 from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
@@ -151,18 +151,11 @@ def _horizontal_matrices(horiz):
     return sub, A, B
 
 
-def _read_only(a) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.flags.writeable = False
-    return a
-
-
 def _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, name, turn_rate) -> CourseAutopilot:
-    ro = _read_only
     return CourseAutopilot(k_p=float(k_p), k_d=float(k_d), k_i=float(k_i), turn_rate=turn_rate,
                            trim_delta_r=sub.trim.value("delta_r"), speed=sub.trim.speed, dt=dt,
                            rudder=surface_limits(sub.boat, "delta_r"), integral_limit=integral_limit,
-                           nomoto=model, A=ro(A), B=ro(B), name=name)
+                           nomoto=model, A=read_only(A), B=read_only(B), name=name)
 
 
 def design_pid(horiz, bandwidth_rad_s: float = 0.03, damping: float = 0.8, integral_ratio: float = 0.25,

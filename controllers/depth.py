@@ -35,7 +35,7 @@ import numpy as np
 import scipy.optimize
 
 from . import analysis
-from .arrays import absolute, clip, isnan, matvec, select, sin, stack
+from .arrays import absolute, clip, isnan, matvec, read_only, select, sin, stack
 from .limits import SurfaceLimits, surface_limits
 from subsim_ctrl.signals import DepthMeasurement, DepthReference, PlaneCommand
 
@@ -53,11 +53,6 @@ class DepthAutopilotState:
     delta_b: float = 0.0
     reference: float = math.nan
 
-
-def _read_only(a) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.flags.writeable = False
-    return a
 
 
 def _has_bow_planes(vert) -> bool:
@@ -245,7 +240,7 @@ def _common(vert, A, B, dt, integral_limit, reference_time_constant, name):
     return dict(speed=tp.speed, trim_delta_s=tp.value("delta_s"), trim_delta_b=tp.value("delta_b"),
                 trim_theta=tp.value("theta"), dt=dt, stern=surface_limits(boat, "delta_s"), bow=bow,
                 integral_limit=integral_limit, reference_time_constant=reference_time_constant,
-                A=_read_only(A), B=_read_only(B), name=name)
+                A=read_only(A), B=read_only(B), name=name)
 
 
 def design_lqr(vert, q_depth: float = 4.0, q_theta: float = 1 / math.radians(2.0) ** 2,
@@ -287,7 +282,7 @@ def design_lqr(vert, q_depth: float = 4.0, q_theta: float = 1 / math.radians(2.0
         iw, iq = STATES.index("w"), STATES.index("q")
         Bwq = B[[iw, iq]][:, :2 if bow else 1]
         K_b[:Bwq.shape[1]] = np.linalg.lstsq(Bwq, np.array([1.0, 0.0]), rcond=None)[0]
-    return LQRDepthAutopilot(K=_read_only(K), K_b=_read_only(K_b),
+    return LQRDepthAutopilot(K=read_only(K), K_b=read_only(K_b),
                              **_common(sub, A, B, dt, integral_limit, reference_time_constant, "lqr"))
 
 

@@ -206,13 +206,8 @@ class KalmanDepthEstimator:
 def _wave_pitch_sigma(vert, seaway, speed: float, depth: float, omega0: float) -> float:
     """Pitch RMS from the first-order wave pitch moment through the linear pitch response at w0."""
     boat = vert.boat
-    loads = WaveLoads(seaway, boat)
-    t = np.arange(0.0, 1200.0, 1.0)
-    x = np.zeros((len(t), 12))
-    psi = seaway.boat_heading
-    x[:, 0], x[:, 6], x[:, 7], x[:, 8], x[:, 11] = speed, speed * t * math.cos(psi), speed * t * math.sin(psi), depth, psi
-    M = np.array([loads(ti, xi)[0][4] for ti, xi in zip(t, x)])
-    M_rms = float(np.std(M))
+    first, _ = WaveLoads(seaway, boat).along_track(np.arange(0.0, 1200.0, 1.0), speed, depth)
+    M_rms = float(np.std(first[:, 4]))
     Minv = np.linalg.inv(build_model(boat).M)
     A = vert.A()
     E = np.array([Minv[2, 4], Minv[4, 4], 0.0, 0.0])        # pitch moment into (w, q, z, theta)

@@ -236,7 +236,8 @@ def _cmd_review(args) -> int:
     return 0
 
 
-def _grid(text: str, kind=float) -> tuple:
+def _grid(text: str, kind=float, name: str = "grid") -> tuple:
+    """'2:16:2' (start:stop:step, inclusive) or '4,8,12' -> values of ``kind``."""
     from .errors import ScenarioError
 
     try:
@@ -246,7 +247,7 @@ def _grid(text: str, kind=float) -> tuple:
             return tuple(kind(a + i * c) for i in range(n))
         return tuple(kind(float(v)) for v in text.split(","))
     except ValueError:
-        raise ScenarioError(f"expected start:stop:step or a comma list, got {text!r}") from None
+        raise ScenarioError(f"{name}: expected start:stop:step or a comma list, got {text!r}") from None
 
 
 def _cmd_campaign(args) -> int:
@@ -255,9 +256,10 @@ def _cmd_campaign(args) -> int:
     from .campaign import CampaignSpec, run_campaign, save_summary_plots, summary_text
 
     folder = args.resume or args.out
-    seeds = tuple(range(1, int(args.seeds) + 1)) if args.seeds.isdigit() else _grid(args.seeds, int)
-    spec = CampaignSpec(scenario=args.scenario, boat=args.boat, sea_states=_grid(args.sea_states, int),
-                        headings_deg=_grid(args.headings_deg), speeds_kn=_grid(args.speeds_kn), seeds=seeds,
+    seeds = tuple(range(1, int(args.seeds) + 1)) if args.seeds.isdigit() else _grid(args.seeds, int, "--seeds")
+    spec = CampaignSpec(scenario=args.scenario, boat=args.boat, sea_states=_grid(args.sea_states, int, "--sea-states"),
+                        headings_deg=_grid(args.headings_deg, name="--headings-deg"),
+                        speeds_kn=_grid(args.speeds_kn, name="--speeds-kn"), seeds=seeds,
                         duration=args.duration, depth=args.depth, chunk_size=args.chunk)
 
     def progress(done, total, elapsed):
@@ -302,20 +304,6 @@ MANOEUVRES = ("turning-circle", "zigzag", "spiral", "pull-out", "meander", "limi
               "flooding-recovery", "buoyant-ascent")
 
 
-def _speeds(text: str) -> list[float]:
-    """'2:16:2' (start:stop:step, inclusive) or '4,8,12'."""
-    from .errors import ScenarioError
-
-    try:
-        if ":" in text:
-            a, b, c = (float(v) for v in text.split(":"))
-            n = int(round((b - a) / c)) + 1
-            return [a + i * c for i in range(n)]
-        return [float(v) for v in text.split(",")]
-    except ValueError:
-        raise ScenarioError(f"--speeds-kn: expected start:stop:step or a comma list, got {text!r}") from None
-
-
 def _cmd_manoeuvre(args) -> int:
     from controllers.for_scenario import design_for
 
@@ -349,7 +337,8 @@ def _cmd_manoeuvre(args) -> int:
                                                           args.angle_deg or 5.0, args.depth),
         "acceleration": lambda: vertical.speed_change(model, sp or 6.0, "full-ahead", args.depth),
         "deceleration": lambda: vertical.speed_change(model, sp or 12.0, "back-emergency", args.depth),
-        "load-supportability": lambda: vertical.load_supportability(boat, _speeds(args.speeds_kn), args.depth),
+        "load-supportability": lambda: vertical.load_supportability(boat, _grid(args.speeds_kn, name="--speeds-kn"),
+                                                                     args.depth),
         "sternplane-jam-recovery": lambda: emergency.sternplane_jam_recovery(model, design_for, sp or 15.0,
                                                                              args.jam_deg, depth=args.depth),
         "flooding-recovery": lambda: emergency.flooding_recovery(model, design_for, args.depth, sp or 8.0),

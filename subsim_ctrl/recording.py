@@ -191,7 +191,7 @@ def write_run(result: RunResult, path: str | Path, seaway=None, layout: rrb.Blue
                                                fill_mode="solid"), static=True)
     rec.log("world/boat/sail", rr.Boxes3D(centers=[[0.23 * L, 0.0, -0.7 * D]], half_sizes=[[0.04 * L, 0.03 * D, 0.2 * D]],
                                           colors=[[40, 40, 50]], fill_mode="solid"), static=True)
-    pos = result.data[:, :3 + 9][:, 6:9]
+    pos = np.column_stack([result["x"], result["y"], result["z"]])
     quat = _quaternions(result["phi"], result["theta"], result["psi"])
     rec.send_columns("world/boat", indexes=times,
                      columns=rr.Transform3D.columns(translation=pos, quaternion=quat))

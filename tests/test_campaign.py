@@ -7,7 +7,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from controllers.for_batch import design_batch
-from subsim_ctrl.campaign import CampaignSpec, expand, read_table, run_campaign, summary
+from subsim_ctrl.campaign import CampaignSpec, expand, run_campaign, summary
 from subsim_ctrl.errors import ScenarioError, TrimError
 
 SPEC = CampaignSpec(sea_states=(3, 5), headings_deg=(0.0, 180.0), speeds_kn=(6.0,), seeds=(1, 2),

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-import subsim_ctrl as sc
 from subsim_ctrl.seaway import Seaway
 from subsim_ctrl.sensors import DepthGauge, InertialUnit, SpeedLog, wrap_angle
 

@@ -11,8 +11,12 @@ and whether the safe-depth envelope was kept.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
+import numpy as np
+
+from ..model.standard import build_model
 from ..simulation.scenario import load_scenario
 from ..simulation.simulator import simulate
 from .horizontal import Study
@@ -45,8 +49,6 @@ def buoyant_ascent(model, design, depth: float = 150.0, speed_kn: float = 4.0, d
     s = load_scenario("emergency-blow").replace(boat=model.boat.path, depth=depth, speed=speed_kn * 0.514444,
                                                 duration=duration)
     r = simulate(model, s, design(model, s))
-    import numpy as np
-
     zdot = np.gradient(r["z"], r.t)
     surfaced = [e.time for e in r.events if e.kind == "surfaced"]
     m = {"time_to_surface_s": (surfaced[0] - 10.0) if surfaced else math.nan,
@@ -57,21 +59,17 @@ def buoyant_ascent(model, design, depth: float = 150.0, speed_kn: float = 4.0, d
 
 def flooding_recovery(model, design, depth: float = 150.0, speed_kn: float = 8.0, flood_t: float = 60.0,
                       duration: float = 300.0, blow: bool = True) -> Study:
-    """Flooding modelled as the aft main ballast tank's weight change reversed: the boat takes on
-    ``flood_t`` tonnes aft over a minute (a constant out-of-trim weight from the vent event), with
-    the recovery (blow all tanks, full ahead, planes to rise through the autopilot) 10 s later."""
+    """Flooding as a constant out-of-trim weight: ``flood_t`` tonnes taken on aft (CG moved aft
+    accordingly) from the start of the run, on controllers designed for the intact boat; the
+    recovery (blow all tanks, full ahead; the depth autopilot keeps working) is ordered at 70 s."""
     s = load_scenario("sternplane-jam").replace(
         boat=model.boat.path, depth=depth, speed=speed_kn * 0.514444, duration=duration, jams=(),
         recovery=(), ballast=(({"time": 70.0, "action": "blow", "tanks": ()},) if blow else ()),
         rpm_orders=((70.0, "full-ahead"),) if blow else ())
-    import dataclasses
-
     boat = model.boat
     heavy = dataclasses.replace(boat, mass=dataclasses.replace(boat.mass, W=boat.mass.W + flood_t * 1000 * boat.g,
                                                                 x_G=boat.mass.x_G - 0.3 * boat.L * flood_t * 1000 / boat.mass.m))
-    from ..model.standard import build_model
-
     flooded = build_model(heavy)
     controllers = design(model, s)          # designed for the intact boat
-    r = simulate(flooded, s.replace(kind="emergency", safe_depth=s.safe_depth), controllers)
+    r = simulate(flooded, s, controllers)
     return Study("flooding-recovery", dict(r.metrics), (r,))

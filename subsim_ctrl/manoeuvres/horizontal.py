@@ -30,6 +30,7 @@ import numpy as np
 from ..boats.records import KNOT
 from ..errors import TrimError
 from ..linear.trim import trim
+from ..sensors import wrap_angle
 from .runner import Manoeuvre, crossing_time, interpolate_at, run_manoeuvre, unwrapped_heading
 
 EXECUTE = 10.0   # s of straight running before the execute
@@ -45,14 +46,10 @@ class Study:
     data: dict | None = None
 
 
-def _straight(model, speed_kn, depth):
-    return trim(model, speed_kn, depth, plane_share="stern_only" if model.boat.limits.delta_b_max == 0 else None)
-
-
 def turning_circle(model, speed_kn: float = 10.0, rudder_deg: float = 20.0, depth: float = 100.0,
                    depth_keeper=None, max_duration: float = 2000.0, dt: float = 0.1) -> Study:
     """Turning circle at ``rudder_deg`` (positive: to port) from straight running."""
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     rudder = math.radians(rudder_deg)
 
     def orders(t, x, mem):
@@ -116,7 +113,7 @@ def zigzag(model, speed_kn: float = 10.0, angle_deg: float = 20.0, plane: str = 
     """
     if plane not in ("horizontal", "vertical"):
         raise ValueError(f"plane must be 'horizontal' or 'vertical', got {plane!r}")
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     A = math.radians(angle_deg)
     E = math.radians(angle_deg if execute_deg is None else execute_deg)
     horizontal = plane == "horizontal"
@@ -134,7 +131,7 @@ def zigzag(model, speed_kn: float = 10.0, angle_deg: float = 20.0, plane: str = 
             mem["ref"] = response(x)
             mem["executes"] = [t]
             mem["events"].append((t, "execute", f"{math.degrees(first):+.0f} deg"))
-        change = sense * _wrap(response(x) - mem["ref"])
+        change = sense * float(wrap_angle(response(x) - mem["ref"]))
         going = 1.0 if mem["order"] == first else -1.0
         if going > 0 and change >= E or going < 0 and change <= -E:
             mem["order"] = -mem["order"]
@@ -172,14 +169,10 @@ def zigzag(model, speed_kn: float = 10.0, angle_deg: float = 20.0, plane: str = 
     return Study(f"zigzag-{plane}", m, (r,))
 
 
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
 def spiral(model, speed_kn: float = 10.0, max_rudder_deg: float = 20.0, step_deg: float = 2.0,
            hold_s: float = 150.0, depth: float = 100.0, dt: float = 0.2, reverse_points: int = 41) -> Study:
     """Direct spiral (rudder +max -> -max -> +max, steady r at each) and the reverse spiral."""
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     down = np.arange(max_rudder_deg, -max_rudder_deg - 1e-9, -step_deg)
     sweep = np.concatenate([down, down[::-1][1:]])
     schedule = np.radians(sweep)

@@ -64,6 +64,13 @@ def run_manoeuvre(model, trim_point, man: Manoeuvre, propulsion: Propulsion | No
     x_next = np.empty(12)
     I = SIGNAL_INDEX
     last = n
+
+    def record(row, x, u, rpm):
+        row[:12] = x
+        row[12:16] = u
+        row[I["rpm"]] = rpm
+        row[I["depth_order"]] = trim_point.depth
+        row[I["heading_order"]] = trim_point.value("psi")
     for k in range(n):
         t = t_arr[k]
         if keeper is not None:
@@ -78,13 +85,8 @@ def run_manoeuvre(model, trim_point, man: Manoeuvre, propulsion: Propulsion | No
         angles = actuator_step(angles, orders, specs, man.dt, t)
         rpm = prop.step(rpm, t, man.dt, rpm0)
         u = np.array([angles[0], angles[1], angles[2], rpm * per_rpm])
-        row = data[k]
-        row[:12] = x
-        row[12:16] = u
-        row[I["delta_s_order"]:I["delta_r_order"] + 1] = orders
-        row[I["rpm"]] = rpm
-        row[I["depth_order"]] = trim_point.depth
-        row[I["heading_order"]] = trim_point.value("psi")
+        record(data[k], x, u, rpm)
+        data[k, I["delta_s_order"]:I["delta_r_order"] + 1] = orders
         model.rk4_step(x, u, None, man.dt, x_next)
         where = first_non_finite(x_next)
         if where is not None:
@@ -94,11 +96,7 @@ def run_manoeuvre(model, trim_point, man: Manoeuvre, propulsion: Propulsion | No
         if man.stop is not None and man.stop(t + man.dt, x, memory):
             last = k + 1
             break
-    data[last, :12] = x
-    data[last, 12:16] = [*angles, rpm * per_rpm]
-    data[last, I["rpm"]] = rpm
-    data[last, I["depth_order"]] = trim_point.depth
-    data[last, I["heading_order"]] = trim_point.value("psi")
+    record(data[last], x, [*angles, rpm * per_rpm], rpm)
     events = tuple(Event(tm, kind, detail) for tm, kind, detail in memory["events"])
     metadata = {"scenario": man.name, "boat": boat.name, "boat_file": boat.path,
                 "speed_kn": trim_point.speed / 0.514444, "depth": trim_point.depth, "dt": man.dt,

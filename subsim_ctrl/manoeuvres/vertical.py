@@ -26,13 +26,13 @@ from ..errors import TrimError
 from ..linear.trim import trim
 from ..model.standard import build_model
 from ..submodels.propulsion import RpmOrder
-from .horizontal import EXECUTE, Study, _straight
+from .horizontal import EXECUTE, Study
 from .runner import Manoeuvre, crossing_time, run_manoeuvre
 
 
 def meander(model, speed_kn: float = 10.0, amplitude_deg: float = 5.0, period_s: float = 120.0,
             cycles: int = 4, depth: float = 100.0, dt: float = 0.1) -> Study:
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     A = math.radians(amplitude_deg)
     base = tp.u[0]
 
@@ -58,7 +58,7 @@ def meander(model, speed_kn: float = 10.0, amplitude_deg: float = 5.0, period_s:
 
 def limit_dive(model, speed_kn: float = 15.0, plane_deg: float = 10.0, pitch_limit_deg: float = 10.0,
                depth: float = 100.0, duration: float = 300.0, dt: float = 0.1) -> Study:
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     A = math.radians(plane_deg)
     lim = math.radians(pitch_limit_deg)
     base = tp.u[0]
@@ -88,7 +88,7 @@ def limit_dive(model, speed_kn: float = 15.0, plane_deg: float = 10.0, pitch_lim
 
 def spiral_descent(model, speed_kn: float = 10.0, rudder_deg: float = 20.0, plane_deg: float = 5.0,
                    depth: float = 100.0, duration: float = 300.0, dt: float = 0.1) -> Study:
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     ds, dr = tp.u[0] + math.radians(plane_deg), math.radians(rudder_deg)
 
     def orders(t, x, mem):
@@ -110,7 +110,7 @@ def speed_change(model, speed_kn: float = 6.0, rpm: float | str = "full-ahead", 
                  duration: float = 600.0, dt: float = 0.1) -> Study:
     """Acceleration (or deceleration) after an rpm order at the execute."""
     boat = model.boat
-    tp = _straight(model, speed_kn, depth)
+    tp = trim(model, speed_kn, depth)
     target = {"full-ahead": boat.propulsion.rpm_max, "stop": 0.0,
               "back-emergency": boat.propulsion.rpm_min}.get(rpm, rpm)
     target = float(target)

@@ -286,6 +286,22 @@ class WaveLoads:
             len(self.strips.appendage_dz), len(sw.k))
         self._prods = _products(*self._comp[:5])
 
+    def along_track(self, t: np.ndarray, speed: float, depth: float) -> tuple[np.ndarray, np.ndarray]:
+        """(first order, second order) loads (n, 6) at times t (n,) [s] on a boat running straight
+        at ``speed`` [m/s] and ``depth`` [m] on the seaway's boat heading, from the origin."""
+        psi = self.seaway.boat_heading
+        x = np.zeros((len(t), N_STATES))
+        x[:, 0] = speed
+        x[:, 6] = speed * t * math.cos(psi)
+        x[:, 7] = speed * t * math.sin(psi)
+        x[:, 8] = depth
+        x[:, 11] = psi
+        first = np.empty((len(t), N_FORCES))
+        second = np.empty((len(t), N_FORCES))
+        for i, ti in enumerate(t):
+            self(ti, x[i], first[i:i + 1], second[i:i + 1])
+        return first, second
+
     def __call__(self, t: float, x, out1: np.ndarray | None = None, out2: np.ndarray | None = None):
         x = np.asarray(x, dtype=float)
         shape = x.shape[:-1]

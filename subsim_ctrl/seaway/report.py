@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,20 +48,7 @@ def summarise(seaway, boat, depth: float, speed: float, duration: float = 10800.
     f, P = scipy.signal.welch(eta, fs=1 / dt, nperseg=2048)
     f_peak = _peak_frequency(f, P)
     head = seaway.pressure_head(t, 0.0, 0.0, depth)
-    loads = WaveLoads(seaway, boat)
-    tl = np.arange(0.0, load_duration, dt)
-    x = np.zeros((len(tl), 12))
-    psi = seaway.boat_heading
-    x[:, 0] = speed
-    x[:, 6] = speed * tl * math.cos(psi)
-    x[:, 7] = speed * tl * math.sin(psi)
-    x[:, 8] = depth
-    x[:, 11] = psi
-    first = np.empty((len(tl), 6))
-    second = np.empty((len(tl), 6))
-    for i, ti in enumerate(tl):
-        f1, f2 = loads(ti, x[i])
-        first[i], second[i] = f1, f2
+    first, second = WaveLoads(seaway, boat).along_track(np.arange(0.0, load_duration, dt), speed, depth)
     return SeawaySummary(
         Hs_target=seaway.Hs, Tp_target=seaway.Tp, Hs_recovered=Hs, Tp_recovered=1.0 / f_peak,
         attenuation_at_peak=seaway.attenuation_at_peak(depth),
