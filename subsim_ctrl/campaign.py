@@ -232,28 +232,38 @@ SUMMARY = ("depth_error_lf_rms_m", "depth_error_rms_m", "delta_s_rms_deg", "delt
            "delta_b_rate_rms_deg_s", "mast_exposed_percent")
 
 
+#: Statuses of a case that ran but ended early (its metrics cover the run up to then).
+ENDED = ("surfaced", "pitch limit")
+
+
 def summary(table: pa.Table) -> dict:
-    """Means per (sea state, heading) over speeds and seeds, broach probability, failures."""
+    """Per (sea state, heading), over speeds and seeds: metric means of the cases that ran to the
+    end, and the broach probability (a broach event, or the hull reaching the surface, among the
+    cases that ran); the cases that failed or ended early, with their reasons."""
     d = table.to_pydict()
-    ok = np.array([s == "ok" for s in d["status"]])
+    status = np.array(d["status"])
+    ok = status == "ok"
+    ran = ok | np.isin(status, ENDED)
     ss = np.array(d["sea_state"])
     hd = np.array(d["heading_deg"])
+    broached = status == "surfaced"
+    if "broach_events" in d:
+        broached = broached | (np.nan_to_num(np.array(d["broach_events"], dtype=float)) > 0)
     out = {}
-    for s in sorted(set(ss[ok])):
-        for h in sorted(set(hd[ok])):
-            sel = ok & (ss == s) & (hd == h)
+    for s in sorted(set(ss[ran])):
+        for h in sorted(set(hd[ran])):
+            sel = ran & (ss == s) & (hd == h)
             if not sel.any():
                 continue
-            row = {"cases": int(sel.sum())}
+            row = {"cases": int(sel.sum()), "ended_early": int((sel & ~ok).sum())}
             for m in SUMMARY:
-                if m in d:
-                    row[m] = float(np.nanmean(np.array(d[m], dtype=float)[sel]))
-            if "broach_events" in d:
-                row["broach_probability"] = float(np.mean(np.array(d["broach_events"], dtype=float)[sel] > 0))
+                if m in d and (sel & ok).any():
+                    row[m] = float(np.nanmean(np.array(d[m], dtype=float)[sel & ok]))
+            row["broach_probability"] = float(np.mean(broached[sel]))
             out[(int(s), float(h))] = row
-    return {"groups": out, "cases": len(ok), "failed": int((~ok).sum()),
-            "failures": [(cid, r) for cid, st, r in zip(d["case_id"], d["status"], d.get("reason", [""] * len(ok)))
-                         if st != "ok"]}
+    return {"groups": out, "cases": len(ok), "failed": int((~ran).sum()), "ended_early": int((ran & ~ok).sum()),
+            "failures": [(cid, st, r) for cid, st, r in zip(d["case_id"], d["status"],
+                                                            d.get("reason", [""] * len(ok))) if st != "ok"]}
 
 
 def summary_text(folder: str | Path) -> str:
@@ -262,13 +272,15 @@ def summary_text(folder: str | Path) -> str:
     cols = ["cases", "depth_error_lf_rms_m", "depth_error_rms_m", "delta_s_rate_rms_deg_s", "mast_exposed_percent",
             "broach_probability"]
     heads = ["cases", "LF depth RMS", "depth RMS", "stern rate RMS", "mast exposed %", "P(broach)"]
-    lines = [f"{folder}: {s['cases']} cases, {s['failed']} failed",
+    lines = [f"{folder}: {s['cases']} cases, {s['failed']} failed, {s['ended_early']} ended early",
              f"{'SS':>3} {'heading':>8}" + "".join(f"{h:>16}" for h in heads)]
     for (ss, h), row in s["groups"].items():
         lines.append(f"{ss:>3} {h:>8.0f}" + "".join(
             f"{row.get(c, math.nan):>16.3f}" if c != "cases" else f"{row['cases']:>16d}" for c in cols))
-    for cid, reason in s["failures"][:20]:
-        lines.append(f"  failed {cid}: {reason}")
+    for cid, status, reason in s["failures"][:20]:
+        lines.append(f"  {status} {cid}: {reason}")
+    if len(s["failures"]) > 20:
+        lines.append(f"  ... and {len(s['failures']) - 20} more (see the table)")
     return "\n".join(lines)
 
 
@@ -286,8 +298,8 @@ def save_summary_plots(folder: str | Path) -> Path:
     for h in headings:
         keys = sorted(k for k in s if k[1] == h)
         x = [k[0] for k in keys]
-        axes[0].plot(x, [s[k]["depth_error_lf_rms_m"] for k in keys], "o-", label=f"{h:.0f} deg")
-        axes[1].plot(x, [s[k]["delta_s_rate_rms_deg_s"] for k in keys], "o-", label=f"{h:.0f} deg")
+        axes[0].plot(x, [s[k].get("depth_error_lf_rms_m", math.nan) for k in keys], "o-", label=f"{h:.0f} deg")
+        axes[1].plot(x, [s[k].get("delta_s_rate_rms_deg_s", math.nan) for k in keys], "o-", label=f"{h:.0f} deg")
         axes[2].plot(x, [s[k].get("broach_probability", math.nan) for k in keys], "o-", label=f"{h:.0f} deg")
     for ax, title in zip(axes, ("low-frequency depth error RMS [m]", "stern-plane rate RMS [deg/s]",
                                 "broach probability")):

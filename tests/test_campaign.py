@@ -112,3 +112,22 @@ def test_case_logs_for_a_subset(local, tmp_path):
     assert m["depth_error_rms_m"] == pytest.approx(row["depth_error_rms_m"], rel=1e-9)
     with pytest.raises(ScenarioError, match="not cases of this campaign"):
         write_case_logs(SPEC, tmp_path, ["nope"], design_for)
+
+
+def test_cases_that_surface_count_as_broached_not_as_failed(tmp_path):
+    from subsim_ctrl.campaign import summary_text
+
+    spec = CampaignSpec(sea_states=(4,), headings_deg=(180.0,), speeds_kn=(6.0,), seeds=(1, 2), duration=40.0,
+                        depth=4.5, chunk_size=10)        # hull top 0.85 m under the mean surface
+    folder = tmp_path / "shallow"
+    table = run_campaign(spec, folder, design_batch)
+    assert set(table.column("status").to_pylist()) == {"surfaced"}
+    s = summary(table)
+    assert s["failed"] == 0 and s["ended_early"] == 2
+    group = s["groups"][(4, 180.0)]
+    assert group["cases"] == 2 and group["broach_probability"] == 1.0
+    assert "depth_error_rms_m" not in group           # means are of the cases that ran to the end
+    text = summary_text(folder)
+    assert "2 ended early" in text and "surfaced ss4-h180-v6-s1: hull top reached the mean surface" in text
+    from subsim_ctrl.campaign import save_summary_plots
+    assert save_summary_plots(folder).stat().st_size > 0   # plots with nothing but ended cases still draw

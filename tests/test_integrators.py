@@ -89,3 +89,22 @@ def test_nlsys_has_named_signals_and_same_dynamics(generic_model):
     x[1] = 0.1
     u = np.array([0.1, -0.1, 0.05, 3.5])
     np.testing.assert_array_equal(sys.dynamics(0.0, x, u), generic_model.rhs(0.0, x, u))
+
+
+def test_nlsys_with_forcing_adds_the_load_at_each_evaluation(generic_model):
+    """as_nlsys(forcing=...) is the python-control route for a seaway: the load enters rhs."""
+    x = generic_model.straight_state(3.0, 40.0)
+    u = np.array([0.0, 0.0, 0.0, 3.5])
+    calls = []
+
+    def forcing(t, state):
+        calls.append(t)
+        return np.array([0.0, 0.0, 1.0e5 * t, 0.0, 0.0, 0.0])     # heave force growing with time
+
+    sys = generic_model.as_nlsys(forcing=forcing)
+    for t in (0.0, 2.0):
+        np.testing.assert_array_equal(sys.dynamics(t, x, u),
+                                      generic_model.rhs(t, x, u, forcing(t, x)))
+    assert calls == [0.0, 0.0, 2.0, 2.0]
+    w_dot = STATES.index("w")
+    assert sys.dynamics(2.0, x, u)[w_dot] > generic_model.rhs(2.0, x, u)[w_dot]    # +Z is down: w grows

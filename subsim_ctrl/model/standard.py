@@ -149,15 +149,16 @@ class StandardModel:
         rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o)
         return out
 
-    def as_nlsys(self, name: str | None = None):
+    def as_nlsys(self, name: str | None = None, forcing=None):
         """A python-control NonlinearIOSystem with named states, inputs and outputs.
 
         Outputs are the twelve states (same names). The update function is
-        :meth:`rhs`, so python-control simulates exactly these equations.
+        :meth:`rhs`, so python-control simulates exactly these equations; ``forcing(t, x)``
+        (6,) [N, N m], e.g. ``WaveLoads.total``, adds an external load.
         """
         from ..linear.nlsys import model_nlsys
 
-        return model_nlsys(self, name=name)
+        return model_nlsys(self, name=name, forcing=forcing)
 
     def straight_state(self, speed: float, depth: float = 0.0, heading: float = 0.0) -> np.ndarray:
         """(12,) state of straight level running at ``speed`` [m/s], ``depth`` [m], ``heading`` [rad]."""

@@ -89,22 +89,123 @@ def hull_strips(boat, n_stations: int = N_STATIONS) -> HullStrips:
                       appendages=apps, appendage_dz=np.array(dz, dtype=float))
 
 
-_FASTMATH = {"contract", "nsz"}     # no "reassoc": see _boat_loads
+_FASTMATH = {"contract", "nsz"}     # no "reassoc": see LANES
+#: Every sum over wave components is split into LANES interleaved partial sums (component i
+#: goes to lane i mod LANES), each summed in component order, then the lanes are added in
+#: order. The order is fixed by this code, not by the compiler, so a boat's loads are
+#: bit-identical however and wherever the kernel was compiled (with "reassoc" the compiled-
+#: in-process and cached kernels rounded differently and a campaign case differed on a Dask
+#: worker); and the lane loop is an element-wise loop, which LLVM's loop vectoriser takes (numba
+#: leaves its SLP vectoriser off, so nothing else would vectorise here). 16 is the shortest
+#: loop it vectorises when it must check the arrays for overlap.
+LANES = 16
 
+
+@numba.njit(inline="always")
+def padded(m: int) -> int:
+    """Components m rounded up to whole lanes."""
+    return -(-m // LANES) * LANES
+
+
+def component_table(amp, omega, k, cosd, sind) -> np.ndarray:
+    """Coefficients (..., 9, padded(m)) of the nine sums the strip loads need, zero-padded.
+
+    Rows, with a w = amp omega, times the phasor's real part: a w cos(chi), a w sin(chi),
+    -a w^2, a w k cos(chi), a w k sin(chi) (earth vx, vy, the upward acceleration, and the x, y
+    gradients of w_up); times its imaginary part: a w, a w^2 cos(chi), a w^2 sin(chi), a w k
+    (w_up, ax, ay, dw_up/dz). Inputs (..., m) [m, rad/s, rad/m, -, -].
+    """
+    aw = amp * omega
+    awc = aw * cosd
+    aws = aw * sind
+    rows = (awc, aws, -(aw * omega), awc * k, aws * k, aw, awc * omega, aws * omega, aw * k)
+    m = amp.shape[-1]
+    table = np.zeros(amp.shape[:-1] + (9, padded(m)))
+    for r, row in enumerate(rows):
+        table[..., r, :m] = row
+    return table
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def lane_row_total(lanes, row):
+    """Sum of the LANES partial sums of ``row`` in ``lanes``, in lane order."""
+    total = 0.0
+    for ln in range(LANES):
+        total += lanes[row * LANES + ln]
+    return total
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def station_sums(table, pr, pi, m_pad, lanes, out):
+    """The nine sums out[r] = sum_i table[r, i] * (pr[i] for r < 5, else pi[i]) over i < m_pad.
+
+    LANES partial sums per row in ``lanes`` (9 LANES,), each in component order, then added in
+    lane order (see LANES). The main loop takes two components per lane at a time (one load
+    and store of the partial sum for two products: half the memory traffic); it adds them in
+    the same order as one at a time, so the result is the same to the last bit.
+    """
+    for q in range(9 * LANES):
+        lanes[q] = 0.0
+    ib = 0
+    while ib + 2 * LANES <= m_pad:
+        for ln in range(LANES):
+            i = ib + ln
+            j = i + LANES
+            c, s, c2, s2 = pr[i], pi[i], pr[j], pi[j]
+            lanes[ln] = (lanes[ln] + table[0, i] * c) + table[0, j] * c2
+            lanes[LANES + ln] = (lanes[LANES + ln] + table[1, i] * c) + table[1, j] * c2
+            lanes[2 * LANES + ln] = (lanes[2 * LANES + ln] + table[2, i] * c) + table[2, j] * c2
+            lanes[3 * LANES + ln] = (lanes[3 * LANES + ln] + table[3, i] * c) + table[3, j] * c2
+            lanes[4 * LANES + ln] = (lanes[4 * LANES + ln] + table[4, i] * c) + table[4, j] * c2
+            lanes[5 * LANES + ln] = (lanes[5 * LANES + ln] + table[5, i] * s) + table[5, j] * s2
+            lanes[6 * LANES + ln] = (lanes[6 * LANES + ln] + table[6, i] * s) + table[6, j] * s2
+            lanes[7 * LANES + ln] = (lanes[7 * LANES + ln] + table[7, i] * s) + table[7, j] * s2
+            lanes[8 * LANES + ln] = (lanes[8 * LANES + ln] + table[8, i] * s) + table[8, j] * s2
+        ib += 2 * LANES
+    if ib < m_pad:                       # an odd number of lane blocks: the last one alone
+        for ln in range(LANES):
+            i = ib + ln
+            c, s = pr[i], pi[i]
+            lanes[ln] += table[0, i] * c
+            lanes[LANES + ln] += table[1, i] * c
+            lanes[2 * LANES + ln] += table[2, i] * c
+            lanes[3 * LANES + ln] += table[3, i] * c
+            lanes[4 * LANES + ln] += table[4, i] * c
+            lanes[5 * LANES + ln] += table[5, i] * s
+            lanes[6 * LANES + ln] += table[6, i] * s
+            lanes[7 * LANES + ln] += table[7, i] * s
+            lanes[8 * LANES + ln] += table[8, i] * s
+    for r in range(9):
+        out[r] = lane_row_total(lanes, r)
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def appendage_sums(table, pr, pi, fac, m_pad, lanes, out):
+    """Earth vx, vy, w_up (out (3,)) at an appendage: the first two cos rows and the first sin
+    row of ``table`` on the phasor scaled by fac (m_pad,), in the fixed lane order."""
+    for q in range(3 * LANES):
+        lanes[q] = 0.0
+    for ib in range(0, m_pad, LANES):
+        for ln in range(LANES):
+            i = ib + ln
+            c = pr[i] * fac[i]
+            s = pi[i] * fac[i]
+            lanes[ln] += table[0, i] * c
+            lanes[LANES + ln] += table[1, i] * c
+            lanes[2 * LANES + ln] += table[5, i] * s
+    for r in range(3):
+        out[r] = lane_row_total(lanes, r)
 
 
 @numba.njit(cache=True, fastmath=_FASTMATH)
-def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
-                apps, app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1, out2):
+def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_a, rho,
+                apps, app_fac, out1, out2):
     """Strip-theory wave loads of one boat in state xb (12,); writes out1, out2 (6,).
 
-    Component arrays (m,) and their products (aw = a w, awc = a w cos(chi), ...); S, m_a,
-    dm_a (n_st,); apps (n_app, 5); app_fac (n_app, m) = e^{k dz} for each appendage height.
-    Sums run in component order (fastmath allows FMA contraction but not reassociation), so a
-    boat's loads are bit-identical whether the kernel was compiled in this process or loaded
-    from numba's cache: with reassociated (vectorised) sums the last bits differed between the
-    two, and a campaign case gave a different number on a Dask worker. NaN and infinity
-    propagate to the simulator's finiteness check.
+    Components (m,) in ascending wavenumber; ``table`` (9, padded(m)) from component_table;
+    S, m_a, dm_a (n_st,); apps (n_app, 5); app_fac (n_app, padded(m)) = e^{k dz} for each
+    appendage height (zero-padded). NaN and infinity propagate to the simulator's finiteness
+    check.
     """
     n_st = S.shape[0]
     n_app = apps.shape[0]
@@ -132,15 +233,15 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
     for a in range(n_app):
         reach = max(reach, -apps[a, 4])
     shallowest = Z0 - reach
-    m = amp.shape[0]
+    m = k.shape[0]
     if shallowest > 0.0:
         while m > 0 and k[m - 1] * shallowest > ATTENUATION_CUTOFF:
             m -= 1
-    # phasor e^{-k d + i theta} at the first station and its ratio between stations
-    pr = np.empty(m)
-    pi = np.empty(m)
-    sr = np.empty(m)
-    si = np.empty(m)
+    m_pad = padded(m)
+    # phasor e^{-k d + i theta} at the first station (pr, pi) and its ratio between stations
+    # (sr, si); the padding lanes are zero and add exactly nothing
+    work = np.zeros((4, m_pad))
+    pr, pi, sr, si = work[0], work[1], work[2], work[3]
     for i in range(m):
         ki = k[i]
         horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
@@ -155,39 +256,19 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
         ss, cs = sincos(dxi * rate_im)
         sr[i] = smag * cs
         si[i] = smag * ss
+    sums = np.empty(9)
+    lanes = np.empty(9 * LANES)
     F1 = np.zeros(6)
     F2 = np.zeros(6)
     app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
     for j in range(n_st):
-        vx = 0.0
-        vy = 0.0
-        wu = 0.0
-        ax = 0.0
-        ay = 0.0
-        au = 0.0
-        gx = 0.0
-        gy = 0.0
-        gz = 0.0
-        for i in range(m):
-            c = pr[i]
-            s = pi[i]
-            vx += awc[i] * c
-            vy += aws[i] * c
-            wu += aw[i] * s
-            ax += aw2c[i] * s
-            ay += aw2s[i] * s
-            au -= aw2[i] * c
-            gx += awkc[i] * c
-            gy += awks[i] * c
-            gz += awk[i] * s
+        station_sums(table, pr, pi, m_pad, lanes, sums)
+        vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
+        wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]
         for a in range(n_app):
             if int(apps[a, 0]) == j:
-                for i in range(m):
-                    f = app_fac[a, i]
-                    app_v[a, 0] += awc[i] * pr[i] * f
-                    app_v[a, 1] += aws[i] * pr[i] * f
-                    app_v[a, 2] += aw[i] * pi[i] * f
-        for i in range(m):
+                appendage_sums(table, pr, pi, app_fac[a], m_pad, lanes, app_v[a])
+        for i in range(m_pad):
             c = pr[i] * sr[i] - pi[i] * si[i]
             pi[i] = pr[i] * si[i] + pi[i] * sr[i]
             pr[i] = c
@@ -237,31 +318,25 @@ def _boat_loads(t, xb, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a,
         out2[c] = F2[c]
 
 
-def _products(amp, omega, k, cosd, sind):
-    aw = amp * omega
-    awc = aw * cosd
-    aws = aw * sind
-    return (aw, awc, aws, awc * omega, aws * omega, aw * omega, awc * k, aws * k, aw * k)
-
-
 @numba.njit(cache=True)
-def _wave_loads_serial(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
-                       apps, app_fac, prods, out1, out2):
-    """One boat after another (no thread start-up cost: the single-boat path)."""
-    aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk = prods
+def _wave_loads_serial(t, x, index, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_a, rho,
+                       apps, app_fac, out1, out2):
+    """One boat after another (no thread start-up cost: the single-boat path). Boat b is in
+    seaway index[b]: components (u, m), table (u, 9, padded(m)), app_fac (u, n_app, padded(m))."""
     for b in range(x.shape[0]):
-        _boat_loads(t, x[b], amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho, apps,
-                    app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1[b], out2[b])
+        u = index[b]
+        _boat_loads(t, x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
+                    dm_a, rho, apps, app_fac[u], out1[b], out2[b])
 
 
 @numba.njit(parallel=True, cache=True)
-def _wave_loads_parallel(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
-                         apps, app_fac, prods, out1, out2):
-    """The batch over all cores."""
-    aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk = prods
+def _wave_loads_parallel(t, x, index, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_a, rho,
+                         apps, app_fac, out1, out2):
+    """The batch over all cores (arguments as _wave_loads_serial)."""
     for b in numba.prange(x.shape[0]):
-        _boat_loads(t, x[b], amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho, apps,
-                    app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1[b], out2[b])
+        u = index[b]
+        _boat_loads(t, x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
+                    dm_a, rho, apps, app_fac[u], out1[b], out2[b])
 
 
 #: Batches at least this large use all cores.
@@ -277,14 +352,8 @@ class WaveLoads:
 
     def __init__(self, seaway, boat, n_stations: int = N_STATIONS):
         self.seaway = seaway
-        self.strips = hull_strips(boat, n_stations)
-        sw = seaway
-        self._comp = (np.ascontiguousarray(sw.amplitude), np.ascontiguousarray(sw.omega),
-                      np.ascontiguousarray(sw.k), np.cos(sw.direction), np.sin(sw.direction),
-                      np.ascontiguousarray(sw.phase))
-        self._app_fac = np.exp(np.outer(self.strips.appendage_dz, sw.k)).reshape(
-            len(self.strips.appendage_dz), len(sw.k))
-        self._prods = _products(*self._comp[:5])
+        self._tables = StackedSeaways([seaway], boat, n_stations)
+        self.strips = self._tables.strips
 
     def along_track(self, t: np.ndarray, speed: float, depth: float) -> tuple[np.ndarray, np.ndarray]:
         """(first order, second order) loads (n, 6) at times t (n,) [s] on a boat running straight
@@ -302,6 +371,11 @@ class WaveLoads:
             self(ti, x[i], first[i:i + 1], second[i:i + 1])
         return first, second
 
+    def total(self, t: float, x) -> np.ndarray:
+        """First-order loads plus suction (..., 6) [N, N m] for states x (..., 12)."""
+        first, second = self(t, x)
+        return first + second
+
     def __call__(self, t: float, x, out1: np.ndarray | None = None, out2: np.ndarray | None = None):
         x = np.asarray(x, dtype=float)
         shape = x.shape[:-1]
@@ -309,44 +383,55 @@ class WaveLoads:
         xb = np.ascontiguousarray(x.reshape(n, N_STATES))
         out1 = np.empty((n, N_FORCES)) if out1 is None else out1
         out2 = np.empty((n, N_FORCES)) if out2 is None else out2
-        st = self.strips
-        kernel = _wave_loads_parallel if n >= PARALLEL_BATCH else _wave_loads_serial
-        kernel(float(t), xb, *self._comp, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho,
-               st.appendages, self._app_fac, self._prods, out1, out2)
+        self._tables.loads(t, xb, out1, out2, index=np.zeros(n, dtype=np.int64))
         return out1.reshape(shape + (N_FORCES,)), out2.reshape(shape + (N_FORCES,))
 
 
-@numba.njit(parallel=True, cache=True)
-def _wave_loads_stacked(t, x, amp, omega, k, cosd, sind, phase, xi0, dxi, S, m_a, dm_a, rho,
-                        apps, app_fac, aw, awc, aws, aw2c, aw2s, aw2, awkc, awks, awk, out1, out2):
-    """Each boat in its own seaway: component arrays (n, m), app_fac (n, n_app, m)."""
-    for b in numba.prange(x.shape[0]):
-        _boat_loads(t, x[b], amp[b], omega[b], k[b], cosd[b], sind[b], phase[b], xi0, dxi, S, m_a, dm_a,
-                    rho, apps, app_fac[b], aw[b], awc[b], aws[b], aw2c[b], aw2s[b], aw2[b], awkc[b], awks[b],
-                    awk[b], out1[b], out2[b])
+def _appendage_factors(strips: HullStrips, k: np.ndarray) -> np.ndarray:
+    """e^{k dz} (..., n_app, padded(m)) of each appendage's height dz for wavenumbers k (..., m)."""
+    m = k.shape[-1]
+    fac = np.zeros(k.shape[:-1] + (len(strips.appendage_dz), padded(m)))
+    fac[..., :m] = np.exp(strips.appendage_dz[:, None] * k[..., None, :])
+    return fac
+
+
+@numba.njit(inline="always", fastmath=_FASTMATH)
+def lane_total(values, m_pad, lanes):
+    """Sum of values[:m_pad] (m_pad a multiple of LANES) in the fixed lane order; lanes (LANES,)."""
+    for ln in range(LANES):
+        lanes[ln] = 0.0
+    for ib in range(0, m_pad, LANES):
+        for ln in range(LANES):
+            lanes[ln] += values[ib + ln]
+    return lane_row_total(lanes, 0)
 
 
 @numba.njit(parallel=True, cache=True, fastmath=_FASTMATH)
-def _heads_stacked(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, out):
-    """Pressure head at one point per boat (x, y, d (n,)), each boat its own components (n, m).
-
-    With d = 0 and second_order False this is the surface elevation."""
+def _heads_stacked(t, x, y, d, index, amp, k, kx, ky, omega, phase, second_order, out):
+    """Pressure head at one point per boat (x, y, d (n,)), boat b in seaway index[b] (components
+    (u, m)). With d = 0 and second_order False this is the surface elevation."""
     for b in numba.prange(x.shape[0]):
-        s = 0.0
+        u = index[b]
         db = max(d[b], 0.0)
-        for i in range(amp.shape[1]):
-            if k[b, i] * db > ATTENUATION_CUTOFF:      # ascending wavenumbers: the rest add nothing
-                break
-            e = exp(-k[b, i] * db) if db > 0.0 else 1.0
-            s += amp[b, i] * e * sincos(kx[b, i] * x[b] + ky[b, i] * y[b] - omega[b, i] * t + phase[b, i])[1]
+        m = amp.shape[1]
+        while m > 0 and k[u, m - 1] * db > ATTENUATION_CUTOFF:    # ascending: these add nothing
+            m -= 1
+        m_pad = padded(m)
+        terms = np.zeros(m_pad)
+        for i in range(m):
+            e = exp(-k[u, i] * db)
+            term = amp[u, i] * e * sincos(kx[u, i] * x[b] + ky[u, i] * y[b] - omega[u, i] * t + phase[u, i])[1]
             if second_order:
-                s -= 0.5 * amp[b, i] * amp[b, i] * k[b, i] * e * e
-        out[b] = s
+                term -= 0.5 * amp[u, i] * amp[u, i] * k[u, i] * e * e
+            terms[i] = term
+        out[b] = lane_total(terms, m_pad, np.empty(LANES))
 
 
 class StackedSeaways:
-    """One seaway per boat of a batch (same component count): wave loads and point heads.
+    """One seaway per boat of a batch: wave loads and point heads, all boats in one call.
 
+    Boats in identical seaways (the same sea state, seed and heading) share one set of tables:
+    the kernels read each distinct seaway's tables once per call rather than once per boat.
     All seaways must have the same number of components; calm members have zero amplitudes.
     """
 
@@ -354,31 +439,40 @@ class StackedSeaways:
         m = max(s.n_components for s in seaways)
         if any(s.n_components not in (0, m) for s in seaways):
             raise ValueError("stacked seaways need the same number of components (or calm)")
-
-        def col(attr):
-            return np.ascontiguousarray(np.stack([getattr(s, attr) if s.n_components else np.zeros(m)
-                                                  for s in seaways]))
-
+        fields = ("amplitude", "omega", "k", "direction", "phase")
+        distinct: dict[bytes, int] = {}
+        rows = []
+        index = np.empty(len(seaways), dtype=np.int64)
+        for b, sw in enumerate(seaways):
+            cols = [np.ascontiguousarray(getattr(sw, f), dtype=float) if sw.n_components else np.zeros(m)
+                    for f in fields]
+            key = b"".join(c.tobytes() for c in cols)
+            if key not in distinct:
+                distinct[key] = len(rows)
+                rows.append(cols)
+            index[b] = distinct[key]
         self.n = len(seaways)
-        self.amp, self.omega, self.k, self.phase = col("amplitude"), col("omega"), col("k"), col("phase")
-        direction = col("direction")
+        self.index = index
+        self.amp, self.omega, self.k, direction, self.phase = (np.ascontiguousarray(np.stack(c)) for c in zip(*rows))
         self.cosd, self.sind = np.cos(direction), np.sin(direction)
         self.kx, self.ky = self.k * self.cosd, self.k * self.sind
         self.strips = hull_strips(boat, n_stations)
-        self.app_fac = np.ascontiguousarray(np.exp(self.strips.appendage_dz[None, :, None] * self.k[:, None, :]))
-        self.prods = _products(self.amp, self.omega, self.k, self.cosd, self.sind)
+        self.app_fac = _appendage_factors(self.strips, self.k)
+        self.table = component_table(self.amp, self.omega, self.k, self.cosd, self.sind)
 
-    def loads(self, t: float, x: np.ndarray, out1: np.ndarray, out2: np.ndarray) -> None:
-        """First-order loads and suction (n, 6) for states x (n, 12)."""
+    def loads(self, t: float, x: np.ndarray, out1: np.ndarray, out2: np.ndarray, index=None) -> None:
+        """First-order loads and suction (n, 6) for states x (n, 12); ``index`` overrides the
+        boats' seaways (indices into the distinct ones)."""
         st = self.strips
-        _wave_loads_stacked(float(t), x, self.amp, self.omega, self.k, self.cosd, self.sind, self.phase,
-                            st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac,
-                            *self.prods, out1, out2)
+        index = self.index if index is None else index
+        kernel = _wave_loads_parallel if len(x) >= PARALLEL_BATCH else _wave_loads_serial
+        kernel(float(t), x, index, self.omega, self.k, self.cosd, self.sind, self.phase, self.table,
+               st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac, out1, out2)
 
     def heads(self, t: float, north, east, depth, second_order: bool = False) -> np.ndarray:
         """Pressure head (or, at depth 0, elevation) [m] at one point per boat (n,)."""
         out = np.empty(self.n)
         _heads_stacked(float(t), np.ascontiguousarray(north, dtype=float), np.ascontiguousarray(east, dtype=float),
-                       np.ascontiguousarray(depth, dtype=float), self.amp, self.k, self.kx, self.ky, self.omega,
-                       self.phase, bool(second_order), out)
+                       np.ascontiguousarray(depth, dtype=float), self.index, self.amp, self.k, self.kx, self.ky,
+                       self.omega, self.phase, bool(second_order), out)
         return out

@@ -11,6 +11,11 @@ follow from them. Jams, ballast events and manual orders belong to single runs
 
 The surface elevation at the sail, the mast and the hull top is sampled at 1 Hz (broach and
 exposure metrics), the rest at every plant step.
+
+A case ends early as the single-run simulator ends it: its hull top reaching the mean surface
+(when the scenario stops there) or its pitch passing 80 deg. Its status says so ("surfaced",
+"pitch limit"), its metrics cover the run up to that step, and the batch goes on without it.
+A non-finite case is "failed", with the time and the first non-finite state.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
 from ..submodels.actuators import actuator_specs, actuator_step
 from .metrics import compute_metrics
-from .simulator import metric_parameters, seaway_for
+from .simulator import PITCH_STOP, metric_parameters, seaway_for
 
 RECORDED = ("z", "theta", "psi", "delta_s", "delta_b", "delta_r")
 NOISE_BLOCK = 200          # controller ticks of sensor noise drawn at a time per case
@@ -41,7 +46,8 @@ def _sample_surface(row: np.ndarray, seas, points, x: np.ndarray, t: float) -> N
 
 
 def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
-    """Run the cases; returns one dict per case: metrics, or the failure and its reason.
+    """Run the cases; returns one dict per case: ``status`` ("ok", "surfaced", "pitch limit" or
+    "failed"), ``reason``, and the metrics (of the run up to its end; none for "failed").
 
     Parameters
     ----------
@@ -81,8 +87,13 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
     f1 = np.zeros((n, 6))
     f2 = np.zeros((n, 6))
     x_next = np.empty_like(x)
-    failed = np.zeros(n, dtype=bool)
+    failed = np.zeros(n, dtype=bool)          # frozen: failed or ended early
+    status = ["ok"] * n
     reasons = [""] * n
+    last = np.full(n, steps)                   # last recorded step of each case
+    stop_on_surface = np.array([s.stop_on_surface for s in scenarios])
+    hull_top = (boat.geometry.hull_top.as_array() if boat.geometry.hull_top is not None
+                else np.array([0.0, 0.0, -boat.geometry.diameter / 2]))
     noise = None
     points = [(name, p.as_array()) for name, p in (("sail", boat.geometry.sail_top), ("mast", boat.geometry.mast_head),
                                                   ("hull", boat.geometry.hull_top)) if p is not None]
@@ -123,9 +134,18 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
         if bad.any():
             for i in np.flatnonzero(bad):
                 first = STATES[int(np.argmax(~np.isfinite(x_next[i])))]
-                reasons[i] = f"non-finite {first!r} after t = {t:.2f} s"
+                status[i], reasons[i] = "failed", f"non-finite {first!r} after t = {t:.2f} s"
+                last[i] = k
             failed |= bad
         x_next[failed] = x[failed]                  # freeze failed cases at their last finite state
+        surfaced = stop_on_surface & (point_position(x_next, hull_top)[:, 2] < 0.0) & ~failed
+        pitched = (np.abs(x_next[:, STATE_INDEX["theta"]]) > PITCH_STOP) & ~failed & ~surfaced
+        for i in np.flatnonzero(surfaced | pitched):   # recorded at k + 1, frozen from then on
+            status[i] = "surfaced" if surfaced[i] else "pitch limit"
+            reasons[i] = (f"hull top reached the mean surface at t = {t + dt:.2f} s" if surfaced[i] else
+                          f"|pitch| beyond {np.degrees(PITCH_STOP):.0f} deg at t = {t + dt:.2f} s")
+            last[i] = k + 1
+        failed |= surfaced | pitched
         x, x_next = x_next, x
         if progress is not None and k % progress_every == 0:
             progress(k / steps)
@@ -139,19 +159,20 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
     hold = np.minimum(np.arange(steps + 1) // per_second, n_slow - 1)
     rows = []
     for i, s in enumerate(scenarios):
-        row = {"status": "failed" if failed[i] else "ok", "reason": reasons[i]}
-        if not failed[i]:
-            sig = {name: rec[:, c, i] for c, name in enumerate(RECORDED)}
-            sig["depth_order"] = np.full(steps + 1, depth_order[i])
-            sig["heading_order"] = np.full(steps + 1, heading_order[i])
+        row = {"status": status[i], "reason": reasons[i]}
+        if status[i] != "failed":
+            end = last[i] + 1
+            sig = {name: rec[:end, c, i] for c, name in enumerate(RECORDED)}
+            sig["depth_order"] = np.full(end, depth_order[i])
+            sig["heading_order"] = np.full(end, heading_order[i])
             for p_i, (name, _) in enumerate(points):
                 col = {"sail": "sail_top_depth", "mast": "mast_head_depth", "hull": "hull_top_depth"}[name]
-                sig[col] = slow[hold, 2 * p_i, i]
-                sig[f"eta_{name}"] = slow[hold, 2 * p_i + 1, i]
+                sig[col] = slow[hold[:end], 2 * p_i, i]
+                sig[f"eta_{name}"] = slow[hold[:end], 2 * p_i + 1, i]
             if "mast_head_depth" in sig:
                 sig["mast_exposure"] = -sig["mast_head_depth"] - sig["eta_mast"]
             for col in ("sail_top_depth", "eta_sail", "hull_top_depth", "eta_hull", "mast_exposure"):
-                sig.setdefault(col, np.full(steps + 1, np.nan))
-            row.update(compute_metrics(t_arr, sig.__getitem__, metric_parameters(s, boat)))
+                sig.setdefault(col, np.full(end, np.nan))
+            row.update(compute_metrics(t_arr[:end], sig.__getitem__, metric_parameters(s, boat)))
         rows.append(row)
     return rows

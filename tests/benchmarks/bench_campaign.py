@@ -9,6 +9,10 @@ Run:  .venv/bin/python tests/benchmarks/bench_campaign.py
    through the batched simulator's fused RK4 (batch 1 and 1,000) and through python-control's
    input_output_response on model.as_nlsys(); the trajectories are compared.
 Targets (issue 8): >= 10,000 boat-s per wall s with seaway at batch 1,000; >= 20 x python-control.
+
+Wall times are the best of REPEATS runs of each path, the paths taking turns (this machine's
+speed varies by tens of per cent from minute to minute; the best of a few is the figure least
+disturbed by other load, and taking turns exposes every path to the same conditions).
 """
 
 from __future__ import annotations
@@ -27,6 +31,20 @@ from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import seaway_for
 
 KN = 1852 / 3600
+REPEATS = 3
+
+
+def best_wall(*runs):
+    """Best wall time [s] of each zero-argument callable over REPEATS rounds, taking turns;
+    returns (walls, last results)."""
+    walls = [math.inf] * len(runs)
+    results = [None] * len(runs)
+    for _ in range(REPEATS):
+        for i, run in enumerate(runs):
+            t0 = time.perf_counter()
+            results[i] = run()
+            walls[i] = min(walls[i], time.perf_counter() - t0)
+    return walls, results
 
 
 def closed_loop(model, sizes=(1, 10, 100, 1000)) -> None:
@@ -41,9 +59,7 @@ def closed_loop(model, sizes=(1, 10, 100, 1000)) -> None:
                               sea_heading=math.radians(45.0 * (i % 5))) for i in range(n)]
         ctl = design_batch(model, cases, cache)
         simulate_batch(model, cases[:1], design_batch(model, cases[:1], cache))     # warm
-        t0 = time.perf_counter()
-        simulate_batch(model, cases, ctl)
-        wall = time.perf_counter() - t0
+        (wall,), _ = best_wall(lambda: simulate_batch(model, cases, ctl))
         print(f"{n:6d} {duration:7.0f} {wall:8.2f} {n * duration / wall:18,.0f}")
 
 
@@ -74,16 +90,7 @@ def ours(model, x0, duration, dt, sea, n):
 
 
 def theirs(model, x0, duration, dt, sea):
-    loads = WaveLoads(sea, model.boat) if sea is not None else None
-
-    def update(t, x, u, params):
-        f = None
-        if loads is not None:
-            a, b = loads(t, x)
-            f = a + b
-        return model.rhs(t, x, u, f)
-
-    sys = ct.nlsys(update, None, states=list(sc.STATES), inputs=list(sc.INPUTS), outputs=list(sc.STATES))
+    sys = model.as_nlsys(forcing=WaveLoads(sea, model.boat).total if sea is not None else None)
     T = np.arange(int(round(duration / dt)) + 1) * dt
     U = np.array([schedule(t) for t in T]).T
     resp = ct.input_output_response(sys, T, U, x0, solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-8})
@@ -91,34 +98,29 @@ def theirs(model, x0, duration, dt, sea):
 
 
 def open_loop(model) -> None:
-    x0 = model.straight_state(8 * KN, 30.0)
-    x0_u = sc.trim(model, 8, 30.0)
-    x0 = x0_u.x
-    duration, dt = 120.0, 0.1
+    x0 = sc.trim(model, 8, 30.0).x
+    duration = 120.0
     sea_case = load_scenario("periscope-depth").replace(sea_state=4, depth=30.0)
     sea = seaway_for(sea_case)
-    print("\nopen loop, prescribed planes and rudder, 120 s at 8 kn (python-control: solve_ivp RK45, rtol 1e-6)")
-    print(f"{'case':<16} {'path':<28} {'wall s':>8} {'boat-s per wall s':>18} {'ratio':>8}")
+    print("\nopen loop, prescribed planes and rudder, 120 s at 8 kn, trimmed at 30 m "
+          "(python-control: solve_ivp RK45, rtol 1e-6, atol 1e-8)")
+    print(f"{'case':<12} {'dt s':>5} {'path':<24} {'wall s':>8} {'boat-s per wall s':>18} {'ratio':>7}")
     for label, s in (("calm", None), ("seaway SS4", sea)):
-        ours(model, x0, 2.0, dt, s, 1)                              # warm
-        t0 = time.perf_counter()
-        a = ours(model, x0, duration, dt, s, 1)
-        w1 = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ours(model, x0, duration, dt, s, 1000)
-        w1000 = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        b = theirs(model, x0, duration, dt, s)
-        wc = time.perf_counter() - t0
-        pc = duration / wc
-        print(f"{label:<16} {'python-control nlsys':<28} {wc:8.2f} {pc:18,.0f} {1.0:8.1f}")
-        print(f"{'':<16} {'batched, batch 1':<28} {w1:8.3f} {duration / w1:18,.0f} {duration / w1 / pc:8.1f}")
-        print(f"{'':<16} {'batched, batch 1000':<28} {w1000:8.2f} {1000 * duration / w1000:18,.0f} "
-              f"{1000 * duration / w1000 / pc:8.1f}")
-        dz = np.abs(a[:, 8] - b[:, 8]).max()
-        dpsi = np.degrees(np.abs(a[:, 11] - b[:, 11]).max())
-        print(f"{'':<16} same trajectory: max |depth difference| {dz:.2e} m, max |heading difference| "
-              f"{dpsi:.2e} deg")
+        for dt in (0.2, 0.1):          # the campaign default and half of it
+            ours(model, x0, 2.0, dt, s, 1)                              # warm
+            (wc, w1, w1000), (b, a, _) = best_wall(lambda: theirs(model, x0, duration, dt, s),
+                                                   lambda: ours(model, x0, duration, dt, s, 1),
+                                                   lambda: ours(model, x0, duration, dt, s, 1000))
+            pc = duration / wc
+            print(f"{label:<12} {dt:5.1f} {'python-control nlsys':<24} {wc:8.3f} {pc:18,.0f} {1.0:7.1f}")
+            print(f"{'':<12} {'':>5} {'batched, batch 1':<24} {w1:8.3f} {duration / w1:18,.0f} "
+                  f"{duration / w1 / pc:7.1f}")
+            print(f"{'':<12} {'':>5} {'batched, batch 1000':<24} {w1000:8.3f} {1000 * duration / w1000:18,.0f} "
+                  f"{1000 * duration / w1000 / pc:7.1f}")
+            dz = np.abs(a[:, 8] - b[:, 8]).max()
+            dpsi = np.degrees(np.abs(a[:, 11] - b[:, 11]).max())
+            print(f"{'':<12} {'':>5} same trajectory: max |depth difference| {dz:.2e} m, "
+                  f"max |heading difference| {dpsi:.2e} deg")
 
 
 if __name__ == "__main__":

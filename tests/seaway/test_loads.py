@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from subsim_ctrl.seaway import Seaway
-from subsim_ctrl.seaway.loads import WaveLoads
+from subsim_ctrl.seaway.loads import StackedSeaways, WaveLoads
 
 L_CYL, R_CYL, DEPTH = 70.2, 3.65, 15.4
 
@@ -102,7 +102,9 @@ def test_encounter_frequency_comes_out_of_the_motion(cylinder):
     assert period == pytest.approx(2 * math.pi / w_e, rel=0.01)
 
 
-def test_batch_equals_single(generic):
+def test_batch_equals_single_to_the_last_bit(generic):
+    """A boat's loads do not depend on the batch: the sums run in an order fixed by the code
+    (serial kernel for one boat, the all-cores kernel for eight)."""
     sea = Seaway.from_sea_state(5, seed=1)
     loads = WaveLoads(sea, generic)
     rng = np.random.default_rng(0)
@@ -112,10 +114,38 @@ def test_batch_equals_single(generic):
     x[:, 8] = rng.uniform(12, 30, 8)
     x[:, 9:12] = rng.normal(0, 0.1, (8, 3))
     f1, f2 = loads(12.3, x)
+    assert np.abs(f1).max() > 1e4                 # a real load, not zeros
     for i in range(8):
         g1, g2 = loads(12.3, x[i])
-        np.testing.assert_allclose(f1[i], g1, rtol=1e-12, atol=1e-6)
-        np.testing.assert_allclose(f2[i], g2, rtol=1e-12, atol=1e-6)
+        np.testing.assert_array_equal(f1[i], g1)
+        np.testing.assert_array_equal(f2[i], g2)
+
+
+def test_stacked_seaways_share_identical_seas_and_match_each_boat_alone(generic):
+    """Boats in the same realisation share its tables; every boat gets its own sea's loads and
+    heads, whichever other boats are in the batch."""
+    seas = [Seaway.from_sea_state(ss, seed=seed, heading_deg=h) for ss, seed, h in
+            ((4, 1, 180.0), (5, 2, 90.0), (4, 1, 180.0), (4, 1, 0.0), (5, 2, 90.0))]
+    seas += [Seaway.from_sea_state(4, seed=1, heading_deg=180.0)] * 5       # batch of 10: all cores
+    stacked = StackedSeaways(seas, generic)
+    assert len(stacked.amp) == 3                                         # three distinct seas
+    assert list(stacked.index[:5]) == [0, 1, 0, 2, 1]
+    rng = np.random.default_rng(3)
+    x = np.zeros((10, 12))
+    x[:, 0] = 3.0
+    x[:, 6:8] = rng.normal(0, 200, (10, 2))
+    x[:, 8] = rng.uniform(14, 25, 10)
+    x[:, 10] = rng.normal(0, 0.05, 10)
+    f1, f2 = np.empty((10, 6)), np.empty((10, 6))
+    stacked.loads(40.0, x, f1, f2)
+    heads = stacked.heads(40.0, x[:, 6], x[:, 7], x[:, 8])
+    for b, sea in enumerate(seas):
+        g1, g2 = WaveLoads(sea, generic)(40.0, x[b])
+        np.testing.assert_array_equal(f1[b], g1)
+        np.testing.assert_array_equal(f2[b], g2)
+        # the batch sum leaves out components attenuated below 1e-6 (a few nanometres here)
+        assert heads[b] == pytest.approx(sea.point_head(40.0, x[b, 6], x[b, 7], x[b, 8]), abs=1e-7)
+    assert not np.array_equal(f1[0], f1[3])       # same sea state and seed, other heading: other loads
 
 
 def test_mean_suction_matches_the_closed_form_and_scales_with_Hs_squared(generic):
