@@ -91,8 +91,10 @@ def scenario_for(spec: CampaignSpec, case: dict):
     return s.replace(**changes)
 
 
-def run_chunk(spec_json: str, cases: list[dict], design) -> list[dict]:
-    """Run one chunk as one batch; a case whose design fails is a row with its reason."""
+def run_chunk(spec_json: str, cases: list[dict], design, progress=None) -> list[dict]:
+    """Run one chunk as one batch; a case whose design fails is a row with its reason.
+
+    ``progress(fraction)``, if given, is called as the batch runs (0 to 1)."""
     spec = CampaignSpec.from_json(spec_json)
     scenarios = [scenario_for(spec, c) for c in cases]
     model = build_model(load_boat(scenarios[0].boat))
@@ -108,7 +110,7 @@ def run_chunk(spec_json: str, cases: list[dict], design) -> list[dict]:
             rows[c["case_id"]] = {**c, "status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
     if good:
         t0 = time.perf_counter()
-        results = simulate_batch(model, good, design(model, good, cache))
+        results = simulate_batch(model, good, design(model, good, cache), progress=progress)
         wall = time.perf_counter() - t0
         for c, r in zip(good_cases, results):
             rows[c["case_id"]] = {**c, **r, "batch_size": len(good), "batch_wall_s": wall}
@@ -186,6 +188,7 @@ def run_campaign(spec: CampaignSpec, folder: str | Path, design, scheduler=None,
     resume : bool
         Carry on in an existing folder, skipping the cases already written.
     progress : callable(done, total, elapsed_s), optional
+        ``done`` counts finished cases; run locally it also moves within a chunk (a float).
     """
     folder = Path(folder)
     manifest = folder / "campaign.json"
@@ -207,7 +210,11 @@ def run_campaign(spec: CampaignSpec, folder: str | Path, design, scheduler=None,
         progress(finished, total, 0.0)
     if scheduler is None:
         for chunk in chunks:
-            _write_rows(folder / "chunks" / _chunk_name(chunk), run_chunk(spec_json, chunk, design))
+            within = None
+            if progress:
+                def within(fraction, base=finished, size=len(chunk)):
+                    progress(base + fraction * size, total, time.perf_counter() - start)
+            _write_rows(folder / "chunks" / _chunk_name(chunk), run_chunk(spec_json, chunk, design, within))
             finished += len(chunk)
             if progress:
                 progress(finished, total, time.perf_counter() - start)

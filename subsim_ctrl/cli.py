@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 import math
 import sys
+import time
 from pathlib import Path
 
 from .boats.loader import list_boats, load_boat
@@ -265,9 +266,14 @@ def _cmd_campaign(args) -> int:
     def progress(done, total, elapsed):
         if args.quiet:
             return
-        eta = elapsed / max(done - progress.start, 1) * (total - done) if done > progress.start else float("nan")
-        print(f"\rcampaign [{'#' * int(30 * done / total):<30}] {done}/{total} cases  {elapsed:6.0f} s, "
-              f"~{eta:5.0f} s left", end="", file=sys.stderr, flush=True)
+        rate = (done - progress.start) / elapsed if elapsed > 0 and done > progress.start else 0.0
+        if rate > 0:
+            left = (total - done) / rate
+            eta = f"~{left:5.0f} s left, done at {time.strftime('%H:%M:%S', time.localtime(time.time() + left))}"
+        else:
+            eta = "estimating..."
+        print(f"\rcampaign [{'#' * int(30 * done / total):<30}] {int(done)}/{total} cases  {elapsed:6.0f} s, {eta}",
+              end="", file=sys.stderr, flush=True)
         if done >= total:
             print(file=sys.stderr)
     progress.start = None

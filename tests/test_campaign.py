@@ -128,6 +128,6 @@ def test_cases_that_surface_count_as_broached_not_as_failed(tmp_path):
     assert group["cases"] == 2 and group["broach_probability"] == 1.0
     assert "depth_error_rms_m" not in group           # means are of the cases that ran to the end
     text = summary_text(folder)
-    assert "2 ended early" in text and "surfaced ss4-h180-v6-s1: hull top reached the mean surface" in text
+    assert "2 ended early" in text and "surfaced ss4-h180-v6-s1: the hull reached the mean surface" in text
     from subsim_ctrl.campaign import save_summary_plots
     assert save_summary_plots(folder).stat().st_size > 0   # plots with nothing but ended cases still draw

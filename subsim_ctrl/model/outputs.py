@@ -32,6 +32,22 @@ def point_position(x: np.ndarray, point: np.ndarray) -> np.ndarray:
     return np.stack([north, east, point_depth(x, point)], axis=-1)
 
 
+def hull_top_depth(x: np.ndarray, sections: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Depth [m] of the highest point of the hull, (...,) for states x (..., 12).
+
+    ``sections`` = (x_i, r_i) [m]: circular sections on the body x axis. The top of section i
+    is at z - x_i sin(theta) - r_i cos(theta) whatever the roll (a circle's vertical extent
+    depends only on how its plane is tilted). Negative: the hull is through the mean surface
+    somewhere along its length (the bow when pitched up), where the submerged-body model and
+    its wave loads no longer hold.
+    """
+    xs, rs = (np.asarray(a, dtype=float) for a in sections)
+    x = np.asarray(x, dtype=float)
+    z = x[..., STATE_INDEX["z"], None]
+    th = x[..., STATE_INDEX["theta"], None]
+    return np.min(z - xs * np.sin(th) - rs * np.cos(th), axis=-1)
+
+
 def point_depth(x: np.ndarray, point: np.ndarray) -> np.ndarray:
     """Earth depth [m] of a body-fixed point (3,) [m] for states x (..., 12): shape (...,)."""
     z = x[..., STATE_INDEX["z"]]

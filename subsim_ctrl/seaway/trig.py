@@ -53,12 +53,18 @@ _POW2 = np.ldexp(1.0, np.arange(-1022, 1024))
 
 @numba.njit(inline="always", fastmath=_FASTMATH)
 def exp(x):
-    """e^x to about 1e-15 relative for -700 <= x <= 700 (0 below), in plain arithmetic.
+    """e^x to about 1e-15 relative for -700 <= x <= 709, 0 below, inf above, NaN for NaN.
 
-    e^x = 2^n e^r with |r| <= ln2 / 2: Taylor series to r^12, and 2^n from a table.
+    e^x = 2^n e^r with |r| <= ln2 / 2: Taylor series to r^12, and 2^n from a table. The table
+    index is formed from x clamped to that range, so no input can read outside the table (a
+    diverging state must reach the simulator's finiteness check, not crash the process).
     """
     if x < -700.0:
         return 0.0
+    if x > 709.0:
+        return math.inf
+    if x != x:
+        return x
     n = math.floor(x * _LOG2E + 0.5)
     r = (x - n * _LN2_HI) - n * _LN2_LO
     p = _E12

@@ -12,8 +12,8 @@ follow from them. Jams, ballast events and manual orders belong to single runs
 The surface elevation at the sail, the mast and the hull top is sampled at 1 Hz (broach and
 exposure metrics), the rest at every plant step.
 
-A case ends early as the single-run simulator ends it: its hull top reaching the mean surface
-(when the scenario stops there) or its pitch passing 80 deg. Its status says so ("surfaced",
+A case ends early as the single-run simulator ends it: its pitch passing 80 deg, or any part of
+its hull reaching the mean surface (when the scenario stops there). Its status says so ("surfaced",
 "pitch limit"), its metrics cover the run up to that step, and the batch goes on without it.
 A non-finite case is "failed", with the time and the first non-finite state.
 """
@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..layout import STATE_INDEX, STATES
-from ..model.outputs import point_position
+from ..model.outputs import hull_top_depth, point_position
 from ..seaway.loads import StackedSeaways
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
@@ -92,8 +92,7 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
     reasons = [""] * n
     last = np.full(n, steps)                   # last recorded step of each case
     stop_on_surface = np.array([s.stop_on_surface for s in scenarios])
-    hull_top = (boat.geometry.hull_top.as_array() if boat.geometry.hull_top is not None
-                else np.array([0.0, 0.0, -boat.geometry.diameter / 2]))
+    sections = boat.geometry.sections
     noise = None
     points = [(name, p.as_array()) for name, p in (("sail", boat.geometry.sail_top), ("mast", boat.geometry.mast_head),
                                                   ("hull", boat.geometry.hull_top)) if p is not None]
@@ -138,11 +137,11 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
                 last[i] = k
             failed |= bad
         x_next[failed] = x[failed]                  # freeze failed cases at their last finite state
-        surfaced = stop_on_surface & (point_position(x_next, hull_top)[:, 2] < 0.0) & ~failed
-        pitched = (np.abs(x_next[:, STATE_INDEX["theta"]]) > PITCH_STOP) & ~failed & ~surfaced
+        pitched = (np.abs(x_next[:, STATE_INDEX["theta"]]) > PITCH_STOP) & ~failed
+        surfaced = stop_on_surface & (hull_top_depth(x_next, sections) < 0.0) & ~failed & ~pitched
         for i in np.flatnonzero(surfaced | pitched):   # recorded at k + 1, frozen from then on
             status[i] = "surfaced" if surfaced[i] else "pitch limit"
-            reasons[i] = (f"hull top reached the mean surface at t = {t + dt:.2f} s" if surfaced[i] else
+            reasons[i] = (f"the hull reached the mean surface at t = {t + dt:.2f} s" if surfaced[i] else
                           f"|pitch| beyond {np.degrees(PITCH_STOP):.0f} deg at t = {t + dt:.2f} s")
             last[i] = k + 1
         failed |= surfaced | pitched

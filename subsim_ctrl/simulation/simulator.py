@@ -27,7 +27,7 @@ from ..boats.records import KNOT
 from ..errors import ScenarioError, SimulationError
 from ..integrators import RK4, first_non_finite
 from ..layout import N_FORCES, STATE_INDEX, STATES
-from ..model.outputs import point_position
+from ..model.outputs import hull_top_depth, point_position
 from ..seaway import Seaway
 from ..seaway.loads import WaveLoads
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
@@ -176,7 +176,7 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
     f1 = np.zeros((1, N_FORCES))
     f2 = np.zeros((1, N_FORCES))
     clock = {"plant": 0.0, "forcing": 0.0, "estimator": 0.0, "control": 0.0, "other": 0.0}
-    hull_top = boat.geometry.hull_top.as_array() if boat.geometry.hull_top else np.array([0, 0, -boat.geometry.diameter / 2])
+    sections = boat.geometry.sections
     I = SIGNAL_INDEX
     stall_angle = boat.limits.stall_angle
     capacity = float(sum(tk.capacity_m3 for tk in boat.geometry.ballast_tanks))
@@ -276,10 +276,8 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
             last = k + 1
             stop_reason = "pitch limit"
             break
-        hull_depth = (x[8] - hull_top[0] * math.sin(x[10])
-                      + hull_top[2] * math.cos(x[10]) * math.cos(x[9]))
-        if scenario.stop_on_surface and hull_depth < 0.0:
-            events.append(Event(t + dt, "surfaced", "hull top reached the mean surface; run ended"))
+        if scenario.stop_on_surface and hull_top_depth(x, sections) < 0.0:
+            events.append(Event(t + dt, "surfaced", "the hull reached the mean surface; run ended"))
             last = k + 1
             stop_reason = "surfaced"
             break

@@ -10,6 +10,8 @@ import pytest
 import subsim_ctrl as sc
 from controllers.for_scenario import design_for
 from subsim_ctrl.errors import ScenarioError, SimulationError
+from subsim_ctrl.layout import STATES
+from subsim_ctrl.model.outputs import hull_top_depth
 from subsim_ctrl.recording import RecordingError, check_writable
 from subsim_ctrl.signals import PlaneCommand
 from subsim_ctrl.simulation.scenario import list_scenarios, load_scenario
@@ -55,9 +57,15 @@ def test_course_change_turns_the_short_way_to_090():
 
 
 def test_emergency_blow_surfaces_and_ends_the_run():
+    """From 150 m the blown boat rises bow up; the run ends when the bow breaks the surface,
+    with the midship still some way down."""
     r = run("emergency-blow")
     assert r.events[-1].kind == "surfaced" and r.complete
-    assert r.t[-1] < 300.0 and r["z"][-1] < 10.0
+    assert r.t[-1] < 300.0 and r["z"][-1] < 40.0
+    assert r["theta"][-1] > math.radians(20.0)                        # bow up
+    x_end = np.array([r[name][-1] for name in STATES])
+    sections = sc.load_boat(load_scenario("emergency-blow").boat).geometry.sections
+    assert -1.0 < hull_top_depth(x_end, sections) < 0.0               # just through the surface
     assert r["ballast_dW"][-1] < 0
 
 
