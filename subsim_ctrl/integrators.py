@@ -9,6 +9,7 @@ member and the first non-finite signal, and carries the trajectory so far.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -17,6 +18,7 @@ import scipy.integrate
 
 from .errors import SimulationError
 from .layout import INPUTS, N_FORCES, N_INPUTS, N_STATES, STATES
+from .model.rhs import midpoint_pose
 
 #: u(t, x) -> (..., 4) inputs, or a constant array (..., 4).
 InputSource = Callable[[float, np.ndarray], np.ndarray] | np.ndarray
@@ -121,6 +123,8 @@ def simulate_rk4(model, x0, t_end: float, dt: float, inputs: InputSource,
     inputs : array (..., 4) or callable u(t, x) -> (..., 4)
         Evaluated at the start of each step (zero-order hold).
     forcing : callable f(t, x) -> (..., 6), optional
+        Held over each step, sampled at its midpoint: t + dt/2 and the pose predicted there
+        (:func:`~subsim_ctrl.model.rhs.midpoint_pose`), which keeps the hold second order.
 
     Returns
     -------
@@ -145,9 +149,14 @@ def simulate_rk4(model, x0, t_end: float, dt: float, inputs: InputSource,
     U = np.empty((n + 1,) + batch + (N_INPUTS,))
     X[0] = x0
     stepper = RK4(model, batch)
+    x_mid = np.empty((math.prod(batch), N_STATES))
     for k in range(n):
         U[k] = u_of(t[k], X[k])
-        f = None if forcing is None else np.broadcast_to(forcing(t[k], X[k]), batch + (N_FORCES,))
+        f = None
+        if forcing is not None:               # sampled at the step's midpoint: time and pose
+            midpoint_pose(X[k].reshape(-1, N_STATES), dt, x_mid)
+            f = np.broadcast_to(forcing(t[k] + 0.5 * dt, x_mid.reshape(batch + (N_STATES,))),
+                                batch + (N_FORCES,))
         stepper.step(t[k], X[k], U[k], dt, f, out=X[k + 1])
         where = first_non_finite(X[k + 1])
         if where is not None:

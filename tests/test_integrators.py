@@ -108,3 +108,24 @@ def test_nlsys_with_forcing_adds_the_load_at_each_evaluation(generic_model):
     assert calls == [0.0, 0.0, 2.0, 2.0]
     w_dot = STATES.index("w")
     assert sys.dynamics(2.0, x, u)[w_dot] > generic_model.rhs(2.0, x, u)[w_dot]    # +Z is down: w grows
+
+
+def test_held_wave_loads_converge_at_second_order(generic_model):
+    """Loads held over each RK4 step but sampled at its midpoint time and predicted pose: the
+    error against a continuously forced reference falls about 3x when dt halves (measured 9.4,
+    3.1, 1.2 mm at 0.4, 0.2, 0.1 s). Sampled at the step's start pose it fell only 2x (51, 26,
+    13 mm): the boat moves U dt/2 through the wave field."""
+    from subsim_ctrl.seaway import Seaway
+    from subsim_ctrl.seaway.loads import WaveLoads
+
+    x0 = generic_model.straight_state(8 * KN, 25.0)
+    loads = WaveLoads(Seaway.from_sea_state(4, seed=3, heading_deg=150.0), generic_model.boat)
+    u = np.array([0.0, 0.0, 0.0, 8 * KN])
+    ref = simulate_reference(generic_model, x0, np.arange(0.0, 60.0 + 1e-9, 0.4), u, loads.total)
+    errors = []
+    for dt in (0.4, 0.2):
+        rk = simulate_rk4(generic_model, x0, 60.0, dt, u, loads.total)
+        errors.append(np.abs(rk.state("z")[::int(round(0.4 / dt))] - ref.state("z")).max())
+    assert errors[0] > 1e-4                     # the wave motion is resolved, not negligible
+    assert errors[1] < errors[0] / 2.5
+    assert errors[1] < 0.01

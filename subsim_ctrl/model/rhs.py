@@ -224,17 +224,40 @@ def standard_equations(x, u, f, k, par, lu, piv, out):
         for j in range(6):
             out[i, j] = rhs[j]
 
-        # ---- kinematics (Euler angles, order psi-theta-phi) ------------------------------
-        sps = math.sin(psi)
-        cps = math.cos(psi)
-        out[i, 6] = (uu * cps * cth + v * (cps * sth * sph - sps * cph)
-                     + w * (cps * sth * cph + sps * sph))
-        out[i, 7] = (uu * sps * cth + v * (sps * sth * sph + cps * cph)
-                     + w * (sps * sth * cph - cps * sph))
-        out[i, 8] = -uu * sth + v * cth * sph + w * cth * cph
-        out[i, 9] = p + (q * sph + r * cph) * sth / cth
-        out[i, 10] = q * cph - r * sph
-        out[i, 11] = (q * sph + r * cph) / cth
+        euler_kinematics(uu, v, w, p, q, r, sph, cph, sth, cth, psi, out[i])
+
+
+@numba.njit(inline="always")
+def euler_kinematics(uu, v, w, p, q, r, sph, cph, sth, cth, psi, row):
+    """Kinematics (Euler angles, order psi-theta-phi): writes row[6:12] with the earth velocity
+    (north, east, down) [m/s] and the Euler-angle rates [rad/s]."""
+    sps = math.sin(psi)
+    cps = math.cos(psi)
+    row[6] = (uu * cps * cth + v * (cps * sth * sph - sps * cph)
+              + w * (cps * sth * cph + sps * sph))
+    row[7] = (uu * sps * cth + v * (sps * sth * sph + cps * cph)
+              + w * (sps * sth * cph - cps * sph))
+    row[8] = -uu * sth + v * cth * sph + w * cth * cph
+    row[9] = p + (q * sph + r * cph) * sth / cth
+    row[10] = q * cph - r * sph
+    row[11] = (q * sph + r * cph) / cth
+
+
+@numba.njit(cache=True)
+def midpoint_pose(x, dt, out):
+    """The state half a step on at constant velocities: x (n, 12) with position and attitude
+    advanced by dt/2 [s] along their kinematic rates, velocities unchanged; writes out (n, 12).
+
+    Where a simulator holds a load over an RK4 step, sampling it at the step's midpoint time
+    *and* this pose makes the sampling error second order in dt (at the start pose it is first
+    order: the boat moves U dt/2 through the wave field)."""
+    for i in range(x.shape[0]):
+        for j in range(6):
+            out[i, j] = x[i, j]
+        euler_kinematics(x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], math.sin(x[i, 9]),
+                         math.cos(x[i, 9]), math.sin(x[i, 10]), math.cos(x[i, 10]), x[i, 11], out[i])
+        for j in range(6, 12):
+            out[i, j] = x[i, j] + 0.5 * dt * out[i, j]
 
 
 @numba.njit(cache=True)

@@ -25,6 +25,7 @@ import numpy as np
 from ..errors import ScenarioError
 from ..layout import STATE_INDEX, STATES
 from ..model.outputs import hull_top_depth, point_position
+from ..model.rhs import midpoint_pose
 from ..seaway.loads import StackedSeaways
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
@@ -87,6 +88,7 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
     f1 = np.zeros((n, 6))
     f2 = np.zeros((n, 6))
     x_next = np.empty_like(x)
+    x_mid = np.empty_like(x)
     failed = np.zeros(n, dtype=bool)          # frozen: failed or ended early
     status = ["ok"] * n
     reasons = [""] * n
@@ -123,7 +125,8 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
                 orders[:, 2] = rudder
         angles = actuator_step(angles, orders, specs, dt, t)
         u = np.column_stack([angles, u_c])
-        seas.loads(t + 0.5 * dt, x, f1, f2)      # held over the step, sampled at its midpoint
+        midpoint_pose(x, dt, x_mid)
+        seas.loads(t + 0.5 * dt, x_mid, f1, f2)  # held over the step, sampled at its midpoint
         if k % per_second == 0:
             _sample_surface(slow[k // per_second], seas, points, x, t)
         rec[k, 0:3] = x[:, idx].T

@@ -4,7 +4,8 @@ Between controller ticks the plant is integrated with the orders held (zero-orde
 each plant step of ``dt`` advances the actuators (lag, rate, angle, jams), the propulsion
 (delays and machinery lag, giving u_c), the ballast tanks, then one RK4 step of the standard
 equations with the wave loads, suction, ballast and stall loads held over the step (the wave
-loads sampled at the step's midpoint time, which keeps their phase error second order). At every
+loads sampled at the step's midpoint: its time and the pose predicted there, which keeps the
+sampling error second order in dt). At every
 controller tick (``controller_rate_hz``) the sensors are read, the estimator and then the
 autopilots step. Controllers are passed in (designed elsewhere); nothing here imports them.
 
@@ -26,8 +27,9 @@ import numpy as np
 from ..boats.records import KNOT
 from ..errors import ScenarioError, SimulationError
 from ..integrators import RK4, first_non_finite
-from ..layout import N_FORCES, STATE_INDEX, STATES
+from ..layout import N_FORCES, N_STATES, STATE_INDEX, STATES
 from ..model.outputs import hull_top_depth, point_position
+from ..model.rhs import midpoint_pose
 from ..seaway import Seaway
 from ..seaway.loads import WaveLoads
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
@@ -175,6 +177,7 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
     f = np.zeros(N_FORCES)
     f1 = np.zeros((1, N_FORCES))
     f2 = np.zeros((1, N_FORCES))
+    x_mid = np.empty((1, N_STATES))
     clock = {"plant": 0.0, "forcing": 0.0, "estimator": 0.0, "control": 0.0, "other": 0.0}
     sections = boat.geometry.sections
     I = SIGNAL_INDEX
@@ -251,7 +254,8 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
         if max(abs(angles[0]), abs(angles[1]), abs(angles[2])) > stall_angle:
             f += stall_forcing(boat, x[0], angles)
         if loads is not None:
-            loads(t + 0.5 * dt, x, f1, f2)       # held over the step, sampled at its midpoint
+            midpoint_pose(x.reshape(1, N_STATES), dt, x_mid)
+            loads(t + 0.5 * dt, x_mid, f1, f2)   # held over the step, sampled at its midpoint
             f += f1[0] + f2[0]
         c2 = _time.perf_counter()
         record(k, x, u_c)

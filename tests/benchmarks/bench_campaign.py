@@ -25,6 +25,7 @@ import numpy as np
 
 import subsim_ctrl as sc
 from controllers.for_batch import design_batch
+from subsim_ctrl.model.rhs import midpoint_pose
 from subsim_ctrl.seaway.loads import StackedSeaways, WaveLoads
 from subsim_ctrl.simulation.batch import simulate_batch
 from subsim_ctrl.simulation.scenario import load_scenario
@@ -72,6 +73,7 @@ def ours(model, x0, duration, dt, sea, n):
     seas = StackedSeaways([sea] * n, model.boat) if sea is not None else None
     x = np.tile(x0, (n, 1))
     out = np.empty_like(x)
+    x_mid = np.empty_like(x)
     f1, f2 = np.zeros((n, 6)), np.zeros((n, 6))
     steps = int(round(duration / dt))
     traj = np.empty((steps + 1, 12))
@@ -81,7 +83,8 @@ def ours(model, x0, duration, dt, sea, n):
         u = np.broadcast_to(schedule(t + dt / 2), (n, 4))     # midpoint input: second order in dt
         f = None
         if seas is not None:
-            seas.loads(t + dt / 2, x, f1, f2)        # the simulators' hold: loads at the step midpoint
+            midpoint_pose(x, dt, x_mid)              # the simulators' hold: loads at the step midpoint
+            seas.loads(t + dt / 2, x_mid, f1, f2)
             f = f1 + f2
         model.rk4_step(x, u, f, dt, out)
         x, out = out, x

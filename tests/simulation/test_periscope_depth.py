@@ -14,18 +14,19 @@ from subsim_ctrl.simulation.simulator import seaway_for, simulate
 
 # Stored values: `subsim run periscope-depth` (generic boat, SS5 head seas, 6 kn, 16 m, LQR depth
 # autopilot on the steady-state Kalman estimate, seed 1, 600 s), the README's main job, run on
-# 2026-12-14 with numpy 2.4 / scipy 1.17 / numba 0.68 after the issue-8 changes (midpoint wave
-# loads, 16 strips, Kalman design on the design seed). Tolerances allow for platform floating-point differences, not for
-# behaviour changes: a change of the model, the sea or the controllers moves these figures.
+# 2026-12-14 with numpy 2.4 / scipy 1.17 / numba 0.68 after the issue-8 changes (wave loads
+# sampled at the step's midpoint time and pose, 16 strips, Kalman design on the design seed).
+# Tolerances allow for platform floating-point differences, not for behaviour changes: a change
+# of the model, the sea or the controllers moves these figures.
 STORED = {
     "depth_error_rms_m": (0.596, 0.03),
-    "depth_error_lf_rms_m": (0.476, 0.03),
-    "depth_error_lf_max_m": (1.454, 0.08),
-    "pitch_rms_deg": (1.956, 0.08),
-    "delta_s_rms_deg": (4.467, 0.2),
-    "delta_b_rms_deg": (4.759, 0.2),
-    "delta_s_rate_rms_deg_s": (1.517, 0.08),
-    "mast_exposure_mean_m": (0.881, 0.05),
+    "depth_error_lf_rms_m": (0.477, 0.03),
+    "depth_error_lf_max_m": (1.450, 0.08),
+    "pitch_rms_deg": (1.961, 0.08),
+    "delta_s_rms_deg": (4.463, 0.2),
+    "delta_b_rms_deg": (4.789, 0.2),
+    "delta_s_rate_rms_deg_s": (1.521, 0.08),
+    "mast_exposure_mean_m": (0.880, 0.05),
     "mast_exposed_percent": (90.1, 2.0),
 }
 
