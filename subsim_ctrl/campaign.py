@@ -276,14 +276,14 @@ def summary(table: pa.Table) -> dict:
 def summary_text(folder: str | Path) -> str:
     table = read_table(folder)
     s = summary(table)
-    cols = ["cases", "depth_error_lf_rms_m", "depth_error_rms_m", "delta_s_rate_rms_deg_s", "mast_exposed_percent",
-            "broach_probability"]
-    heads = ["cases", "LF depth RMS", "depth RMS", "stern rate RMS", "mast exposed %", "P(broach)"]
+    cols = ["cases", "ended_early", "depth_error_lf_rms_m", "depth_error_rms_m", "delta_s_rate_rms_deg_s",
+            "mast_exposed_percent", "broach_probability"]
+    heads = ["cases", "ended early", "LF depth RMS", "depth RMS", "stern rate RMS", "mast exposed %", "P(broach)"]
     lines = [f"{folder}: {s['cases']} cases, {s['failed']} failed, {s['ended_early']} ended early",
              f"{'SS':>3} {'heading':>8}" + "".join(f"{h:>16}" for h in heads)]
     for (ss, h), row in s["groups"].items():
         lines.append(f"{ss:>3} {h:>8.0f}" + "".join(
-            f"{row.get(c, math.nan):>16.3f}" if c != "cases" else f"{row['cases']:>16d}" for c in cols))
+            f"{row[c]:>16d}" if c in ("cases", "ended_early") else f"{row.get(c, math.nan):>16.3f}" for c in cols))
     for cid, status, reason in s["failures"][:20]:
         lines.append(f"  {status} {cid}: {reason}")
     if len(s["failures"]) > 20:
