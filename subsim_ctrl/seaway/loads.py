@@ -204,8 +204,10 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
 
     Components (m,) in ascending wavenumber; ``table`` (9, padded(m)) from component_table;
     S, m_a, dm_a (n_st,); apps (n_app, 5); app_fac (n_app, padded(m)) = e^{k dz} for each
-    appendage height (zero-padded). NaN and infinity propagate to the simulator's finiteness
-    check.
+    appendage height (zero-padded). A strip or appendage whose centre is above the mean surface
+    takes no wave load: it is out of the water, where the linear field's e^{-kz} would grow
+    without bound (the simulators end a run when the hull reaches the surface; this keeps the
+    loads finite on the way). NaN and infinity propagate to the simulator's finiteness check.
     """
     n_st = S.shape[0]
     n_app = apps.shape[0]
@@ -262,43 +264,44 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
     F2 = np.zeros(6)
     app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
     for j in range(n_st):
-        station_sums(table, pr, pi, m_pad, lanes, sums)
-        vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
-        wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]
-        for a in range(n_app):
-            if int(apps[a, 0]) == j:
-                appendage_sums(table, pr, pi, app_fac[a], m_pad, lanes, app_v[a])
+        xi = xi0 + j * dxi
+        if Z0 + R20 * xi >= 0.0:     # a section whose centre is above the mean surface takes no load
+            station_sums(table, pr, pi, m_pad, lanes, sums)
+            vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
+            wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]
+            for a in range(n_app):
+                if int(apps[a, 0]) == j and Z0 + R20 * apps[a, 3] + R22 * apps[a, 4] >= 0.0:
+                    appendage_sums(table, pr, pi, app_fac[a], m_pad, lanes, app_v[a])
+            # earth vectors (down positive) -> body: v_b = R^T v_e
+            vz = -wu
+            az = -au
+            vby = R01 * vx + R11 * vy + R21 * vz
+            vbz = R02 * vx + R12 * vy + R22 * vz
+            abx = R00 * ax + R10 * ay + R20 * az
+            aby = R01 * ax + R11 * ay + R21 * az
+            abz = R02 * ax + R12 * ay + R22 * az
+            mass = rho * S[j] + m_a[j]
+            dFx = rho * S[j] * abx
+            dFy = mass * aby - U * vby * dm_a[j]
+            dFz = mass * abz - U * vbz * dm_a[j]
+            F1[0] += dFx * dxi
+            F1[1] += dFy * dxi
+            F1[2] += dFz * dxi
+            F1[4] -= xi * dFz * dxi
+            F1[5] += xi * dFy * dxi
+            conv_up = vx * gx + vy * gy + wu * gz          # (u . grad) w_up
+            # earth (0, 0, -conv_up) in body axes
+            c2y = -conv_up * R21
+            c2z = -conv_up * R22
+            F2[0] += rho * S[j] * (-conv_up * R20) * dxi
+            F2[1] += mass * c2y * dxi
+            F2[2] += mass * c2z * dxi
+            F2[4] -= xi * mass * c2z * dxi
+            F2[5] += xi * mass * c2y * dxi
         for i in range(m_pad):
             c = pr[i] * sr[i] - pi[i] * si[i]
             pi[i] = pr[i] * si[i] + pi[i] * sr[i]
             pr[i] = c
-        xi = xi0 + j * dxi
-        # earth vectors (down positive) -> body: v_b = R^T v_e
-        vz = -wu
-        az = -au
-        vby = R01 * vx + R11 * vy + R21 * vz
-        vbz = R02 * vx + R12 * vy + R22 * vz
-        abx = R00 * ax + R10 * ay + R20 * az
-        aby = R01 * ax + R11 * ay + R21 * az
-        abz = R02 * ax + R12 * ay + R22 * az
-        mass = rho * S[j] + m_a[j]
-        dFx = rho * S[j] * abx
-        dFy = mass * aby - U * vby * dm_a[j]
-        dFz = mass * abz - U * vbz * dm_a[j]
-        F1[0] += dFx * dxi
-        F1[1] += dFy * dxi
-        F1[2] += dFz * dxi
-        F1[4] -= xi * dFz * dxi
-        F1[5] += xi * dFy * dxi
-        conv_up = vx * gx + vy * gy + wu * gz          # (u . grad) w_up
-        # earth (0, 0, -conv_up) in body axes
-        c2y = -conv_up * R21
-        c2z = -conv_up * R22
-        F2[0] += rho * S[j] * (-conv_up * R20) * dxi
-        F2[1] += mass * c2y * dxi
-        F2[2] += mass * c2z * dxi
-        F2[4] -= xi * mass * c2z * dxi
-        F2[5] += xi * mass * c2y * dxi
     for a in range(n_app):
         vx, vy, vz = app_v[a, 0], app_v[a, 1], -app_v[a, 2]
         gain = apps[a, 2] * U

@@ -172,3 +172,17 @@ def test_suction_falls_with_depth_as_the_notes_say(generic):
     scale = 2000.0 / generic.displacement_m3
     assert closed[0] * scale / (1000 * 9.81) == pytest.approx(3.7, rel=0.1)
     assert closed[3] * scale / (1000 * 9.81) == pytest.approx(0.5, rel=0.15)
+
+
+def test_sections_above_the_mean_surface_take_no_load(generic):
+    """Out of the water the linear field would grow as e^{k|z|}; such strips take nothing."""
+    loads = WaveLoads(Seaway.from_sea_state(5, seed=2), generic)
+    above = still(-1.0)                       # the axis 1 m above the mean surface
+    f1, f2 = loads(30.0, above)
+    assert np.array_equal(f1, np.zeros(6)) and np.array_equal(f2, np.zeros(6))
+    submerged = np.abs(loads(30.0, still(6.0))[0]).max()
+    bow_up = still(6.0)
+    bow_up[10] = math.radians(25.0)           # the bow 10+ m out of the water
+    g1, g2 = loads(30.0, bow_up)
+    assert np.isfinite(g1).all() and np.isfinite(g2).all()
+    assert np.abs(g1).max() < 3 * submerged  # the wetted part's load, not an extrapolated blow-up
