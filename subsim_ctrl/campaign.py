@@ -269,7 +269,7 @@ def summary(table: pa.Table) -> dict:
             row["broach_probability"] = float(np.mean(broached[sel]))
             out[(int(s), float(h))] = row
     return {"groups": out, "cases": len(ok), "failed": int((~ran).sum()), "ended_early": int((ran & ~ok).sum()),
-            "failures": [(cid, st, r) for cid, st, r in zip(d["case_id"], d["status"],
+            "not_ok": [(cid, st, r) for cid, st, r in zip(d["case_id"], d["status"],
                                                             d.get("reason", [""] * len(ok))) if st != "ok"]}
 
 
@@ -284,10 +284,10 @@ def summary_text(folder: str | Path) -> str:
     for (ss, h), row in s["groups"].items():
         lines.append(f"{ss:>3} {h:>8.0f}" + "".join(
             f"{row[c]:>16d}" if c in ("cases", "ended_early") else f"{row.get(c, math.nan):>16.3f}" for c in cols))
-    for cid, status, reason in s["failures"][:20]:
+    for cid, status, reason in s["not_ok"][:20]:
         lines.append(f"  {status} {cid}: {reason}")
-    if len(s["failures"]) > 20:
-        lines.append(f"  ... and {len(s['failures']) - 20} more (see the table)")
+    if len(s["not_ok"]) > 20:
+        lines.append(f"  ... and {len(s['not_ok']) - 20} more (see the table)")
     return "\n".join(lines)
 
 

@@ -24,14 +24,14 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..layout import STATE_INDEX, STATES
-from ..model.outputs import hull_top_depth, point_position
+from ..model.outputs import point_position
 from ..model.rhs import midpoint_pose
 from ..seaway.loads import StackedSeaways
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
 from ..submodels.actuators import actuator_specs, actuator_step
 from .metrics import compute_metrics
-from .simulator import PITCH_STOP, metric_parameters, seaway_for
+from .simulator import PITCH_STOP, metric_parameters, run_stops, seaway_for
 
 RECORDED = ("z", "theta", "psi", "delta_s", "delta_b", "delta_r")
 NOISE_BLOCK = 200          # controller ticks of sensor noise drawn at a time per case
@@ -140,8 +140,9 @@ def simulate_batch(model, scenarios, controllers, progress=None) -> list[dict]:
                 last[i] = k
             failed |= bad
         x_next[failed] = x[failed]                  # freeze failed cases at their last finite state
-        pitched = (np.abs(x_next[:, STATE_INDEX["theta"]]) > PITCH_STOP) & ~failed
-        surfaced = stop_on_surface & (hull_top_depth(x_next, sections) < 0.0) & ~failed & ~pitched
+        pitched, surfaced = run_stops(x_next, sections, stop_on_surface)
+        pitched &= ~failed
+        surfaced &= ~failed
         for i in np.flatnonzero(surfaced | pitched):   # recorded at k + 1, frozen from then on
             status[i] = "surfaced" if surfaced[i] else "pitch limit"
             reasons[i] = (f"the hull reached the mean surface at t = {t + dt:.2f} s" if surfaced[i] else

@@ -47,6 +47,18 @@ from .result import SIGNAL_INDEX, SIGNALS, Event, RunResult
 PITCH_STOP = math.radians(80.0)
 
 
+def run_stops(x: np.ndarray, sections, stop_on_surface) -> tuple[np.ndarray, np.ndarray]:
+    """Whether a run ends at state x (..., 12): (pitch limit, surfaced), boolean (...,).
+
+    Pitch limit: |theta| > PITCH_STOP. Surfaced (where ``stop_on_surface``, a bool or (...,)):
+    any part of the hull (``sections`` (x_i, r_i)) at the mean surface, and not the pitch
+    limit. The single-run and batched simulators both end runs by this rule.
+    """
+    pitched = np.abs(x[..., STATE_INDEX["theta"]]) > PITCH_STOP
+    surfaced = np.asarray(stop_on_surface) & (hull_top_depth(x, sections) < 0.0) & ~pitched
+    return pitched, surfaced
+
+
 @dataclass(frozen=True)
 class Controllers:
     """The controllers of a run (any objects with initial_state() and step(...)); None: off.
@@ -274,13 +286,14 @@ def simulate(model, scenario, controllers: Controllers, sensors: Sensors | None 
                 + ", ".join(f"{a}={b:.4g}" for a, b in state.items()) + ")",
                 time=t, signal=where[1], state=state, partial=partial)
         x, x_next = x_next, x
-        if abs(x[10]) > PITCH_STOP:
+        pitched, surfaced = run_stops(x, sections, scenario.stop_on_surface)
+        if pitched:
             events.append(Event(t + dt, "pitch limit", f"|pitch| beyond {math.degrees(PITCH_STOP):.0f} deg: "
                                 "run ended (the Euler-angle kinematics are singular at 90 deg)"))
             last = k + 1
             stop_reason = "pitch limit"
             break
-        if scenario.stop_on_surface and hull_top_depth(x, sections) < 0.0:
+        if surfaced:
             events.append(Event(t + dt, "surfaced", "the hull reached the mean surface; run ended"))
             last = k + 1
             stop_reason = "surfaced"
