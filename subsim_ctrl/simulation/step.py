@@ -3,15 +3,20 @@
 Between two controller ticks every case advances on its own (orders held). Each plant step of
 dt is, in this order (the functions named are each a sub-model of their own):
 
-1. actuators toward the orders, with jams (:func:`~subsim_ctrl.submodels.actuators.actuator_advance`);
-2. propeller rpm toward the order in force after its delays (``rpm_advance``), giving u_c;
-3. ballast tanks (``ballast_advance``), where the case has ballast orders;
-4. the loads held over the step: blown ballast (``ballast_loads``), plane stall
-   (``stall_loads``) and the wave loads and suction sampled at the step's midpoint time and
-   pose (``midpoint_pose``, ``_boat_loads``);
-5. the row of recorded signals at the step's start (:func:`record_row`);
-6. one RK4 step of the standard equations (``rk4_step``);
-7. the stop rules (:func:`~subsim_ctrl.simulation.stops.stop_code`).
+1. the surface angles at the step's end, toward the orders, with jams
+   (:func:`~subsim_ctrl.submodels.actuators.actuator_advance`), and the propeller rpm at its end,
+   toward the order in force after its delays (``rpm_advance``);
+2. ballast tanks (``ballast_advance``), where the case has ballast orders;
+3. the loads held over the step: blown ballast (``ballast_loads``), plane stall
+   (``stall_loads``, at the midpoint angles) and the wave loads and suction sampled at the
+   step's midpoint time and pose (``midpoint_pose``, ``_boat_loads``);
+4. the row of recorded signals at the step's start (:func:`record_row`): the state, angles and
+   rpm at that time, the loads held over the step;
+5. one RK4 step of the standard equations (``rk4_step``) with the surface angles and u_c held at
+   the mean of their start and end values (the midpoint: second order in dt, where holding the
+   end values was first order);
+6. the stop rules (:func:`~subsim_ctrl.simulation.stops.stop_code`); the end angles and rpm
+   become the case's state.
 
 The arguments travel in a few tuples, built once per batch by the engine:
 
@@ -185,15 +190,16 @@ def record_row(b, kk, plant, sea, case, state, rec, cols):
 
 
 @numba.njit(cache=True)
-def plant_loads(b, t, plant, sea, case, state, f, x_mid, w1, w2):
-    """The loads f (1, 6) held over the step from time t [s]: blown ballast, plane stall and the
-    wave loads (first order into state loads1, suction into loads2) at the step's midpoint."""
+def plant_loads(b, t, plant, sea, case, state, angles, f, x_mid, w1, w2):
+    """The loads f (1, 6) held over the step from time t [s]: blown ballast, plane stall at the
+    surface ``angles`` (3,) [rad] held over the step, and the wave loads (first order into state
+    loads1, suction into loads2) at the step's midpoint."""
     x = state[0][b]
     for j in range(6):
         f[0, j] = 0.0
     if case[13][b]:
         ballast_loads(state[4][b], x[9], x[10], plant[8], plant[9], plant[10], f[0])
-    stall_loads(x[0], state[1][b], plant[7], f[0])
+    stall_loads(x[0], angles, plant[7], f[0])
     if case[12][b]:
         midpoint_pose(state[0][b:b + 1], state[14][b:b + 1], plant[4], x_mid)
         u = sea[0][b]
@@ -217,26 +223,30 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
     status, last = state[11], state[12]
     x = state[0][b]
     dt = plant[4]
+    angles = state[1][b]
     u_in = np.empty((1, 4))
     f = np.empty((1, 6))
     x_mid = np.empty((1, 12))
     x_new = np.empty((1, 12))
     w1 = np.empty(6)
     w2 = np.empty(6)
+    end = np.empty(3)
     for kk in range(k0, k1):
         if status[b] != RUNNING:
             return
         t = kk * dt
-        actuator_advance(state[1][b], state[2][b], plant[6], case[0][b, :, 0], case[0][b, :, 1], t)
-        state[3][b] = rpm_advance(state[3][b], t, case[1][b], case[2][b], case[3][b, 3], case[3][b])
+        for j in range(3):
+            end[j] = angles[j]
+        actuator_advance(end, state[2][b], plant[6], case[0][b, :, 0], case[0][b, :, 1], t)
+        rpm_end = rpm_advance(state[3][b], t, case[1][b], case[2][b], case[3][b, 3], case[3][b])
+        for j in range(3):
+            u_in[0, j] = 0.5 * (angles[j] + end[j])          # held at the step's midpoint
+        u_in[0, 3] = 0.5 * (state[3][b] + rpm_end) * plant[5]
         if case[13][b]:
             ballast_advance(state[4][b], state[5][b], state[6][b], state[7][b], case[4][b], case[14][b], t, dt,
                             x[8], plant[8], plant[9], plant[10])
-        plant_loads(b, t, plant, sea, case, state, f, x_mid, w1, w2)
+        plant_loads(b, t, plant, sea, case, state, u_in[0, :3], f, x_mid, w1, w2)
         record_row(b, kk, plant, sea, case, state, rec, cols)
-        for j in range(3):
-            u_in[0, j] = state[1][b, j]
-        u_in[0, 3] = state[3][b] * plant[5]
         rk4_step(state[0][b:b + 1], u_in, f, dt, plant[0], plant[1], plant[2], plant[3], x_new)
         code = stop_code(x_new[0], plant[11], plant[12], case[11][b], plant[13])
         if code == DIVERGED:
@@ -248,6 +258,9 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
         for j in range(12):
             state[14][b, j] = x[j]          # the previous state, for the next step's midpoint
             x[j] = x_new[0, j]
+        for j in range(3):
+            angles[j] = end[j]
+        state[3][b] = rpm_end
         if code != RUNNING:
             status[b] = code
             last[b] = kk + 1
