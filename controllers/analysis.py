@@ -7,6 +7,9 @@ tracked error). So a loop broken at plant input i has the return ratio
     L_i(s) = K_i (s I - A_aug + B_-i K_-i)^-1 B_i
 
 with the other inputs' loops closed; its margins are what the report shows.
+
+python-control is imported inside the functions that need it (margins, step responses), so
+the autopilots, which share :class:`StateFeedbackLoops`, import without it.
 """
 
 from __future__ import annotations
@@ -15,7 +18,6 @@ import math
 import warnings
 from dataclasses import dataclass, field
 
-import control as ct
 import numpy as np
 
 
@@ -65,6 +67,8 @@ def augmented(A, B, C_int):
 
 def loop_margins(A_aug, B_aug, K, input_names, omega=None) -> list[LoopMargins]:
     """Margins of u = -K x_aug broken at each plant input in turn."""
+    import control as ct
+
     omega = np.logspace(-4, 1.5, 2000) if omega is None else omega
     out = []
     m = B_aug.shape[1]
@@ -87,6 +91,8 @@ def _margins(L):
     The upward and downward gain margins come from every phase crossover (a conditionally
     stable loop has both); the phase margin is python-control's smallest one.
     """
+    import control as ct
+
     with warnings.catch_warnings():      # python-control compares NaN responses internally
         warnings.simplefilter("ignore", RuntimeWarning)
         gm_all = ct.stability_margins(L, returnall=True)[0]
@@ -122,6 +128,8 @@ def reference_step(A_aug, B_aug, K, output_row: np.ndarray, ref_row: np.ndarray,
     The closed loop is x_aug' = (A_aug - B_aug K) x_aug + ref_row r, where ``ref_row`` is how
     the reference enters (the integrator and any proportional error terms). Output y = output_row x_aug.
     """
+    import control as ct
+
     A_cl = A_aug - B_aug @ K
     n = A_cl.shape[0]
     C = np.vstack([output_row, -K])

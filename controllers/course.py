@@ -21,12 +21,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import control as ct
 import numpy as np
 
 from . import analysis
 from .arrays import absolute, clip, isnan, read_only, select
 from .limits import SurfaceLimits, surface_limits
+from .riccati import dlqr
+from subsim_ctrl.linear.discrete import zoh
 from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
 STATES = ("v", "r", "psi", "p", "phi")
@@ -56,18 +57,24 @@ class NomotoModel:
 
 
 def nomoto(horiz) -> NomotoModel:
-    """Fit K and T from the (v, r) subsystem: r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s))."""
+    """Fit K and T from the (v, r) subsystem: r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)).
+
+    For v' = a_vv v + a_vr r + b_v delta, r' = a_rv v + a_rr r + b_r delta the transfer
+    function is r/delta = (b_r s + a_rv b_v - a_vv b_r) / (s^2 - (a_vv + a_rr) s + det A), so
+    K = (a_rv b_v - a_vv b_r) / det A, T3 = b_r / (a_rv b_v - a_vv b_r) and
+    T1 + T2 = -(a_vv + a_rr) / det A.
+    """
     S = horiz.states
-    keep = [S.index("v"), S.index("r")]
-    A = np.asarray(horiz.ss.A)[np.ix_(keep, keep)]
-    b = np.asarray(horiz.ss.B)[keep, horiz.inputs.index("delta_r")]
-    tf = ct.ss2tf(A, b.reshape(2, 1), np.array([[0.0, 1.0]]), np.zeros((1, 1)))
-    num = np.atleast_1d(np.squeeze(tf.num[0][0]))
-    den = np.atleast_1d(np.squeeze(tf.den[0][0]))
-    # normalise to constant terms: num = K (T3 s + 1), den = T1 T2 s^2 + (T1 + T2) s + 1
-    K = num[-1] / den[-1]
-    T3 = num[-2] / num[-1] if len(num) > 1 and num[-1] != 0 else 0.0
-    T12 = den[-2] / den[-1]
+    iv, ir = S.index("v"), S.index("r")
+    A = np.asarray(horiz.A)
+    b = np.asarray(horiz.B)[:, horiz.inputs.index("delta_r")]
+    a_vv, a_vr, a_rv, a_rr = A[iv, iv], A[iv, ir], A[ir, iv], A[ir, ir]
+    b_v, b_r = b[iv], b[ir]
+    det = a_vv * a_rr - a_vr * a_rv
+    num0 = a_rv * b_v - a_vv * b_r                     # constant term of the numerator
+    K = num0 / det
+    T3 = b_r / num0 if num0 != 0 else 0.0
+    T12 = -(a_vv + a_rr) / det
     return NomotoModel(K=float(K), T=float(T12 - T3))
 
 
@@ -163,8 +170,8 @@ class CourseAutopilot(analysis.StateFeedbackLoops):
 
 def _horizontal_matrices(horiz):
     sub = horiz if horiz.states == STATES else horiz.horizontal()
-    A = np.asarray(sub.ss.A)
-    B = np.asarray(sub.ss.B)[:, [sub.inputs.index("delta_r")]]
+    A = np.asarray(sub.A)
+    B = np.asarray(sub.B)[:, [sub.inputs.index("delta_r")]]
     return sub, A, B
 
 
@@ -201,7 +208,6 @@ def design_lqr(horiz, q_heading: float = 1 / math.radians(2.0) ** 2, q_r: float 
     model = nomoto(sub)
     An = np.array([[-1 / model.T, 0, 0], [1, 0, 0], [0, 1, 0]])
     Bn = np.array([[model.K / model.T], [0], [0]])
-    sysd = ct.c2d(ct.ss(An, Bn, np.eye(3), 0), dt)
-    Kd, _, _ = ct.dlqr(sysd.A, sysd.B, np.diag([q_r, q_heading, q_integral]), np.array([[r_rudder]]))
+    Kd = dlqr(*zoh(An, Bn, dt), np.diag([q_r, q_heading, q_integral]), np.array([[r_rudder]]))
     k_d, k_p, k_i = Kd[0]
     return _make(sub, A, B, k_p, k_d, k_i, dt, integral_limit, model, "lqr", math.radians(turn_rate_deg_s))

@@ -10,7 +10,7 @@ Two structures, both step functions with explicit state
   loop on the pitch dynamics, the outer loop on the depth rate per ordered
   pitch that the linear model gives with the inner loop closed.
 * :func:`design_lqr`: LQR with integral action on [w, q, z, theta, int(z - z_ref)],
-  discretised at the controller's rate.
+  discretised at the controller's rate (ZOH; scipy's discrete Riccati solver).
 
 Below the critical speed: the stern planes' steady effect on depth reverses.
 The successive-loop design takes the sign of the depth rate per ordered pitch
@@ -30,13 +30,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import control as ct
 import numpy as np
 import scipy.optimize
 
 from . import analysis
 from .arrays import absolute, clip, isnan, matvec, read_only, select, sin, stack
 from .limits import SurfaceLimits, surface_limits
+from .riccati import dlqr
+from subsim_ctrl.linear.discrete import zoh
 from subsim_ctrl.signals import DepthMeasurement, DepthReference, PlaneCommand
 
 STATES = ("w", "q", "z", "theta")
@@ -56,7 +57,7 @@ class DepthAutopilotState:
 
 
 def _has_bow_planes(vert) -> bool:
-    B = np.asarray(vert.ss.B)
+    B = np.asarray(vert.B)
     return vert.boat.limits.delta_b_max > 0 and np.any(B[:, vert.inputs.index("delta_b")] != 0)
 
 
@@ -251,8 +252,8 @@ class SuccessiveLoopDepthAutopilot(_Common):
 
 def _vertical_matrices(vert):
     sub = vert if vert.states == STATES else vert.vertical()
-    A = np.asarray(sub.ss.A)
-    B = np.asarray(sub.ss.B)[:, [sub.inputs.index(n) for n in INPUTS]]
+    A = np.asarray(sub.A)
+    B = np.asarray(sub.B)[:, [sub.inputs.index(n) for n in INPUTS]]
     return sub, A, B
 
 
@@ -275,7 +276,7 @@ def design_lqr(vert, q_depth: float = 4.0, q_theta: float = 1 / math.radians(2.0
 
     Parameters
     ----------
-    vert : LinearModel
+    vert : LinearMatrices or LinearModel
         ``lin.vertical()`` (or a full linear model: its vertical subsystem is used).
     q_depth, q_theta, q_w, q_q, q_integral : float
         State weights on depth error [1/m^2], pitch [1/rad^2], heave [s^2/m^2], pitch rate
@@ -296,8 +297,7 @@ def design_lqr(vert, q_depth: float = 4.0, q_theta: float = 1 / math.radians(2.0
     A_aug, B_aug = analysis.augmented(A, B if bow else B[:, :1], C_int)
     Q = np.diag([q_w, q_q, q_depth, q_theta, q_integral])
     R = np.diag([r_planes] * (2 if bow else 1))
-    sysd = ct.c2d(ct.ss(A_aug, B_aug, np.eye(5), 0), dt)
-    Kd, _, _ = ct.dlqr(sysd.A, sysd.B, Q, R)
+    Kd = dlqr(*zoh(A_aug, B_aug, dt), Q, R)
     K = np.zeros((2, 5))
     K[:Kd.shape[0]] = Kd
     K_b = np.zeros(2)

@@ -1,16 +1,17 @@
 """Design the controllers a scenario asks for (the composition step of a run).
 
-Trim at the scenario's speed and depth, linearise, and design the depth autopilot, the
-course autopilot and the depth estimator named in its [control] table, at the controller
-rate, for the scenario's sea.
+Trim at the scenario's speed and depth, linearise (once, numpy only: no python-control on
+a run's import path), and design the depth autopilot, the course autopilot and the depth
+estimator named in its [control] table, at the controller rate, for the scenario's sea.
 """
 
 from __future__ import annotations
 
 import math
 
-from subsim_ctrl import linearize, trim
 from subsim_ctrl.boats.records import KNOT
+from subsim_ctrl.linear.linearize import linear_matrices
+from subsim_ctrl.linear.trim import trim
 from subsim_ctrl.simulation.simulator import Controllers, seaway_for
 
 from . import course, depth, kalman_depth
@@ -19,7 +20,7 @@ from . import course, depth, kalman_depth
 def design_for(model, scenario) -> Controllers:
     """Controllers for ``scenario`` on ``model`` (None where the scenario says 'none')."""
     tp = trim(model, scenario.speed / KNOT, scenario.depth, heading_deg=math.degrees(scenario.heading))
-    lin = linearize(model, tp)
+    lin = linear_matrices(model, tp)
     vert, horiz = lin.vertical(), lin.horizontal()
     dt = 1.0 / scenario.controller_rate_hz
     depth_ap = {"lqr": depth.design_lqr, "pid": depth.design_pid}.get(scenario.depth_autopilot)

@@ -1,7 +1,8 @@
 """Depth estimation: a Kalman filter that separates the low-frequency depth from the waves.
 
-The filter (filterpy's ``KalmanFilter``; the run-time state x, P is explicit and
-passed in and out of ``step``) has nine states, in deviation from the trim point:
+The filter (the predict and update steps of filterpy's ``KalmanFilter``, written out in numpy;
+the run-time state x, P is explicit and passed in and out of ``step``) has nine states, in
+deviation from the trim point:
 
     w q z theta      low-frequency vertical-plane motion (the linear model, driven by the planes)
     b                heave-acceleration bias [m/s^2]: slow suction and trim error (random walk)
@@ -15,6 +16,9 @@ design depth; the pitch response of the linear model to the first-order wave mom
 
 Measurements: depth gauge (z - x_g theta + xi_z), pitch (theta + xi_t) and pitch rate
 (q + xi_t'). The autopilot acts on the low-frequency estimate, so it does not chase waves.
+With ``steady_state`` the filter steps with the constant gain the covariance recursion
+converges to, from scipy's discrete Riccati solver (:func:`controllers.riccati.kalman_gain`).
+:meth:`KalmanDepthEstimator.filterpy` hands out the design as a filterpy ``KalmanFilter``.
 
 Alternatives with the same interface, so their effect can be compared: :class:`NoFilter`
 (raw readings, depth rate by a filtered derivative) and :class:`NotchFilter` (a notch at w0
@@ -26,14 +30,13 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.linalg
-from filterpy.common import van_loan_discretization
-from filterpy.kalman import KalmanFilter
 
 from subsim_ctrl.boats.records import KNOT
 from subsim_ctrl.errors import WorkbenchWarning
+from subsim_ctrl.linear.discrete import van_loan, zoh
 from subsim_ctrl.model import build_model
 from subsim_ctrl.seaway import Seaway
 from subsim_ctrl.seaway.loads import WaveLoads
@@ -42,6 +45,10 @@ from subsim_ctrl.sensors import DepthGauge, InertialUnit
 from subsim_ctrl.signals import DepthMeasurement, DepthSensors, PlaneCommand
 
 from .arrays import cos, matvec, quadratic, sin, stack
+from .riccati import kalman_gain
+
+if TYPE_CHECKING:                # filterpy is imported only by KalmanDepthEstimator.filterpy()
+    from filterpy.kalman import KalmanFilter
 
 STATES = ("w", "q", "z", "theta", "b", "xi_z", "xi_z_dot", "xi_t", "xi_t_dot")
 MEASUREMENTS = ("gauge", "theta", "q")
@@ -61,12 +68,24 @@ def encounter_frequency(omega: float, speed: float, heading: float, g: float = 9
     return abs(omega - omega ** 2 / g * speed * math.cos(heading))
 
 
-def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = B.shape
-    big = np.zeros((n + m, n + m))
-    big[:n, :n], big[:n, n:] = A, B
-    E = scipy.linalg.expm(big * dt)
-    return E[:n, :n], E[:n, n:]
+def _predict(F, B, Q, x, P, u):
+    """Prior (x, P): x <- F x + B u, P <- F P F' + Q (filterpy's ``KalmanFilter.predict``)."""
+    return F @ x + B @ u, F @ P @ F.T + Q
+
+
+def _update(H, R, x, P, z):
+    """Posterior (x, P, NIS) after measurement z (filterpy's ``KalmanFilter.update``).
+
+    Innovation y = z - H x with covariance S = H P H' + R, gain K = P H' S^-1, x <- x + K y
+    and the Joseph form P <- (I - K H) P (I - K H)' + K R K' (symmetric and positive for any
+    gain); NIS = y' S^-1 y.
+    """
+    y = z - H @ x
+    PHT = P @ H.T
+    SI = np.linalg.inv(H @ PHT + R)
+    K = PHT @ SI
+    I_KH = np.eye(len(x)) - K @ H
+    return x + K @ y, I_KH @ P @ I_KH.T + K @ R @ K.T, float(y @ SI @ y)
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,17 +111,13 @@ class KalmanDepthEstimator:
     trim_gauge: float
     speed: float
     description: str = ""
-    steady_state: bool = False    # True: constant gain K (converged filterpy covariance)
-    _kf: KalmanFilter = field(repr=False, default=None)
-    _K: np.ndarray = field(repr=False, default=None)
-    _SI: np.ndarray = field(repr=False, default=None)
+    steady_state: bool = False    # True: constant gain K (the converged covariance recursion)
+    _K: np.ndarray = field(repr=False, default=None)     # (9, 3) steady-state gain
+    _SI: np.ndarray = field(repr=False, default=None)    # (3, 3) inverse innovation covariance
 
     def __post_init__(self):
-        kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS), dim_u=2)
-        kf.F, kf.B, kf.H, kf.Q, kf.R = self.F, self.B, self.H, self.Q, self.R
-        object.__setattr__(self, "_kf", kf)
         if self.steady_state:
-            K, P_prior = self._converge()
+            K, P_prior = kalman_gain(self.F, self.H, self.Q, self.R)
             object.__setattr__(self, "_K", K)
             object.__setattr__(self, "_SI", np.linalg.inv(self.H @ P_prior @ self.H.T + self.R))
 
@@ -118,7 +133,7 @@ class KalmanDepthEstimator:
         """One predict (with the planes ordered over the last period) and one update.
 
         Returns (new state, low-frequency DepthMeasurement for the autopilot). Inputs are
-        not modified; the filterpy object is scratch, loaded from ``state`` every call.
+        not modified.
         """
         u = stack(command.delta_s - self.trim_delta_s, command.delta_b - self.trim_delta_b)
         z = stack(measurement.gauge - self.trim_gauge, measurement.theta - self.trim_theta, measurement.q)
@@ -127,14 +142,8 @@ class KalmanDepthEstimator:
             y = z - matvec(self.H, x_prior)
             new = KalmanState(x_prior + matvec(self._K, y), state.P, quadratic(y, self._SI))
             return new, self.estimate(new, measurement.speed)
-        kf = self._kf
-        kf.x = state.x.reshape(-1, 1).copy()
-        kf.P = state.P.copy()
-        kf.predict(u=u.reshape(-1, 1))
-        kf.update(z.reshape(-1, 1))
-        x = kf.x.reshape(-1).copy()
-        nis = float((kf.y.T @ kf.SI @ kf.y).item())
-        new = KalmanState(x, kf.P.copy(), nis)
+        x, P = _predict(self.F, self.B, self.Q, state.x, state.P, u)
+        new = KalmanState(*_update(self.H, self.R, x, P, z))
         return new, self.estimate(new, measurement.speed)
 
     def estimate(self, state: KalmanState, speed: float) -> DepthMeasurement:
@@ -188,6 +197,8 @@ class KalmanDepthEstimator:
         filterpy.kalman.KalmanFilter
             dim_x 9 (``STATES``), dim_z 3 (``MEASUREMENTS``), dim_u 2 (delta_s, delta_b).
         """
+        from filterpy.kalman import KalmanFilter
+
         kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS), dim_u=2)
         kf.F, kf.B, kf.H = self.F.copy(), self.B.copy(), self.H.copy()
         kf.Q, kf.R = self.Q.copy(), self.R.copy()
@@ -206,19 +217,9 @@ class KalmanDepthEstimator:
                          [measurement.q]])
 
     # --- analysis ----------------------------------------------------------------------------
-    def _converge(self, iterations: int = 5000):
-        """(K, P_prior) after the filterpy covariance recursion has converged."""
-        kf = KalmanFilter(dim_x=len(STATES), dim_z=len(MEASUREMENTS))
-        kf.F, kf.H, kf.Q, kf.R = self.F, self.H, self.Q, self.R
-        kf.P = self.P0.copy()
-        for _ in range(iterations):
-            kf.predict()
-            kf.update(np.zeros((3, 1)))
-        return kf.K.copy(), kf.P_prior.copy()
-
-    def steady_state_gain(self, iterations: int = 5000) -> np.ndarray:
-        """Kalman gain K (9, 3) after the covariance has converged (filterpy iterations)."""
-        return self._converge(iterations)[0]
+    def steady_state_gain(self) -> np.ndarray:
+        """Kalman gain K (9, 3) the covariance recursion converges to (discrete Riccati equation)."""
+        return np.array(self._K) if self._K is not None else kalman_gain(self.F, self.H, self.Q, self.R)[0]
 
     def depth_response(self, omega) -> np.ndarray:
         """|depth estimate / gauge reading| at frequencies omega [rad/s] (steady-state filter)."""
@@ -311,7 +312,7 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
     model_noise : float
         Process noise on w' and q' [m/s^2, rad/s^2 per sqrt(s)] for model error.
     steady_state : bool
-        Step with the constant gain of the converged filterpy recursion (the usual autopilot
+        Step with the constant gain the covariance recursion converges to (the usual autopilot
         implementation, and several times cheaper) instead of propagating P every step.
     """
     if vert.states != ("w", "q", "z", "theta"):
@@ -333,7 +334,7 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
     bias_rate = b_scale / math.sqrt(bias_time_s)
 
     A4 = np.asarray(vert.A)
-    B4 = np.asarray(vert.ss.B)
+    B4 = np.asarray(vert.B)
     n = len(STATES)
     A = np.zeros((n, n))
     A[:4, :4] = A4
@@ -347,8 +348,8 @@ def design(vert, sea_state: int | None = 5, speed_kn: float | None = None, dt: f
     q_wave = lambda s: 4 * damping * omega0 ** 3 * s ** 2  # noqa: E731  stationary variance s^2
     Gn = np.diag(np.sqrt([model_noise ** 2, model_noise ** 2, 0.0, 0.0, bias_rate ** 2, 0.0,
                           q_wave(sigma_z), 0.0, q_wave(sigma_t)]))
-    F, Qd = van_loan_discretization(A, Gn, dt)
-    _, Bd = _zoh(A, Bc, dt)
+    F, Qd = van_loan(A, Gn, dt)
+    _, Bd = zoh(A, Bc, dt)
     x_g = boat.geometry.depth_gauge.x
     H = np.zeros((3, n))
     H[0, 2], H[0, 3], H[0, STATES.index("xi_z")] = 1.0, -x_g * math.cos(tp.value("theta")), 1.0

@@ -33,10 +33,9 @@ def stack(designs, force: bool = False):
     if len(kinds) != 1:
         raise ValueError(f"cannot stack designs of different kinds: {sorted(k.__name__ for k in kinds)}")
     out = copy.copy(first)
-    names = [f.name for f in dataclasses.fields(first)] + [k for k in ("_K", "_SI") if hasattr(first, k)]
-    for name in names:
+    for name in (f.name for f in dataclasses.fields(first)):
         values = [getattr(d, name) for d in designs]
-        if values[0] is None or isinstance(values[0], (str, bool)) or name == "_kf":
+        if values[0] is None or isinstance(values[0], (str, bool)):
             continue
         if name == "dt":
             if not _equal(values):

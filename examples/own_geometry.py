@@ -8,7 +8,8 @@ periscope-depth run in a seaway.
 
 Run:  .venv/bin/python examples/own_geometry.py [OUT_FOLDER]
 (the same from the command line: subsim estimate my_geometry.toml --out my_boat.toml, then
-subsim trim my_boat.toml, subsim design my_boat.toml, subsim run periscope-depth --boat my_boat.toml)
+subsim trim --boat my_boat.toml, subsim design --boat my_boat.toml,
+subsim run periscope-depth --boat my_boat.toml)
 """
 
 from __future__ import annotations

@@ -19,6 +19,11 @@ from .boats.records import KNOT
 from .boats.summary import details, one_line
 from .errors import ScenarioError, WorkbenchError
 from .model import build_model
+from .simulation.scenario import CHOICES, Scenario
+
+#: The boat of every subcommand that takes ``--boat`` and has no scenario to take it from: the
+#: scenarios' own default (one default, in one place).
+DEFAULT_BOAT = Scenario.boat
 
 
 def _cmd_boats(args) -> int:
@@ -62,17 +67,17 @@ def _cmd_openloop(args) -> int:
         number("--depth", args.depth, 0.0, MAX_DEPTH, "m", lo_open=True),
         number("--duration", args.duration, 0.0, MAX_DURATION, "s", lo_open=True),
         number("--dt", args.dt, 0.0, 1.0, "s", lo_open=True),
-        number("--at", args.at, 0.0, math.inf, "s"),
-        _angle_problem(boat, "--delta-s-deg", args.delta_s_deg, lim.delta_s_max),
+        number("--step-time", args.step_time, 0.0, math.inf, "s"),
+        _angle_problem(boat, "--stern-plane-deg", args.stern_plane_deg, lim.delta_s_max),
         _angle_problem(boat, "--rudder-deg", args.rudder_deg, lim.delta_r_max)])
     out = check_output(args.out, force=args.force)
     run = OpenLoopRun(speed=args.speed_kn * KNOT, depth=args.depth, duration=args.duration,
-                      dt=args.dt, delta_s=math.radians(args.delta_s_deg),
-                      delta_r=math.radians(args.rudder_deg), step_at=args.at)
+                      dt=args.dt, delta_s=math.radians(args.stern_plane_deg),
+                      delta_r=math.radians(args.rudder_deg), step_at=args.step_time)
     traj = run_open_loop(build_model(boat), run)
     table = summary_table(traj)
-    head = (f"open-loop run: {boat.name}, {args.speed_kn:g} kn at {args.depth:g} m for {args.duration:g} s; "
-            f"delta_s {args.delta_s_deg:g} deg, delta_r {args.rudder_deg:g} deg from t = {args.at:g} s")
+    head = (f"open-loop run: {boat.name}, {args.speed_kn:g} kn, {args.depth:g} m, calm, {args.duration:g} s; "
+            f"delta_s {args.stern_plane_deg:g} deg, delta_r {args.rudder_deg:g} deg from t = {args.step_time:g} s")
     out.write_text(head + "\n" + table + "\n")
     print(head)
     print(table)
@@ -99,23 +104,25 @@ def _cmd_trim(args) -> int:
 
 
 def _cmd_linearize(args) -> int:
-    from .linear.linearize import linearize
+    from .linear.linearize import linear_matrices
     from .linear.report import linear_report, trim_report
 
     boat, model, point = _trim_from_args(args)
     print(trim_report(point, boat))
     print()
-    print(linear_report(linearize(model, point)))
+    print(linear_report(linear_matrices(model, point)))
     return 0
 
 
 def _add_trim_arguments(p) -> None:
-    p.add_argument("boat", nargs="?", default="generic", help="shipped boat name or TOML path")
+    p.add_argument("--boat", default=DEFAULT_BOAT)
     p.add_argument("--speed-kn", type=float, default=8.0)
-    p.add_argument("--depth", type=float, default=100.0, help="m")
+    p.add_argument("--depth", type=float, default=100.0)
     turn = p.add_mutually_exclusive_group()
-    turn.add_argument("--turn-rate-deg-s", type=float, default=None, help="steady turn at this rate")
-    turn.add_argument("--rudder-deg", type=float, default=None, help="steady turn at this rudder")
+    turn.add_argument("--turn-rate-deg-s", type=float, default=None,
+                      help="steady turn at this rate [deg/s] (default: straight and level)")
+    turn.add_argument("--rudder-deg", type=float, default=None,
+                      help="steady turn at this rudder angle [deg], + turns to port (default: straight and level)")
     p.add_argument("--plane-share", choices=["zero_pitch", "stern_only", "ratio"], default=None,
                    help="how the planes share the work (default: zero_pitch with bow planes)")
     p.add_argument("--ratio", type=float, default=1.0, help="delta_b / delta_s for --plane-share ratio")
@@ -144,7 +151,7 @@ def _cmd_design(args) -> int:
     from .linear.linearize import linearize
     from .linear.trim import trim
 
-    from .outputs import check_folder
+    from .outputs import check_folder, check_output
     from .validation import MAX_DEPTH, integer, number, raise_problems
 
     boat = load_boat(args.boat)
@@ -154,24 +161,31 @@ def _cmd_design(args) -> int:
         integer("--sea-state", args.sea_state, 0, 8),
         number("--heading-deg", args.heading_deg, -360.0, 360.0, "deg"),
         number("--rate-hz", args.rate_hz, 0.0, 1000.0, "Hz", lo_open=True)])
-    if args.plots:
-        check_folder(args.plots, "--plots")                     # before the design, not after
+    if args.plots:                                              # before the design, not after
+        folder = check_folder(args.plots, "--plots")
+        for stem in (f"depth-{args.depth_autopilot}-bode", f"course-{args.course_autopilot}-bode",
+                     f"depth-{args.depth_autopilot}-step"):
+            check_output(folder / f"{stem}.png", suffix=".png", force=args.force, flag="--plots")
     model = build_model(boat)
     lin = linearize(model, trim(model, args.speed_kn, args.depth))
     vert, horiz = lin.vertical(), lin.horizontal()
-    designs = {"lqr": depth.design_lqr, "pid": depth.design_pid}
-    ap = designs[args.depth_autopilot](vert, dt=1 / args.rate_hz)
-    cp = {"lqr": course.design_lqr, "pid": course.design_pid}[args.course_autopilot](horiz, dt=1 / args.rate_hz)
-    kf = kalman_depth.design(vert, sea_state=args.sea_state, speed_kn=args.speed_kn, dt=1 / args.rate_hz,
-                             heading_deg=args.heading_deg)
-    print(f"design for {boat.name} at {args.speed_kn:g} kn, {args.depth:g} m, sea state {args.sea_state}\n")
+    dt = 1 / args.rate_hz
+    ap = {"lqr": depth.design_lqr, "pid": depth.design_pid}[args.depth_autopilot](vert, dt=dt)
+    cp = {"lqr": course.design_lqr, "pid": course.design_pid}[args.course_autopilot](horiz, dt=dt)
+    estimators = {"kalman": lambda: kalman_depth.design(vert, sea_state=args.sea_state, speed_kn=args.speed_kn, dt=dt,
+                                                        heading_deg=args.heading_deg),
+                  "notch": lambda: kalman_depth.design_notch(vert, sea_state=args.sea_state, speed_kn=args.speed_kn,
+                                                             dt=dt, heading_deg=args.heading_deg),
+                  "none": lambda: kalman_depth.no_filter(vert, dt=dt)}
+    kf = estimators[args.estimator]()
+    print(f"design for {boat.name} at {args.speed_kn:g} kn, {args.depth:g} m, sea state {args.sea_state}, "
+          f"sea heading {args.heading_deg:g} deg\n")
     for part in (ap, cp, kf):
         print(part.report())
         print()
     if args.plots:
         from controllers.plots import save_design_plots, save_step_plot
 
-        folder = Path(args.plots)
         paths = save_design_plots(ap, depth.INPUTS, folder, f"depth-{ap.name}", model=vert)
         paths += save_design_plots(cp, ("delta_r",), folder, f"course-{cp.name}", model=horiz)
         paths.append(save_step_plot(ap.depth_step(2.0), depth.INPUTS, folder, f"depth-{ap.name}",
@@ -209,7 +223,7 @@ class _Progress:
 RUN_FLAGS = {("initial", "speed_kn"): "--speed-kn", ("initial", "depth"): "--depth",
              ("scenario", "duration"): "--duration", ("scenario", "seed"): "--seed",
              ("sea", "sea_state"): "--sea-state", ("sea", "heading_deg"): "--heading-deg",
-             ("jams[0]", "angle_deg"): "--jam-deg", ("jams[0]", "time"): "--at"}
+             ("jams[0]", "angle_deg"): "--jam-deg", ("jams[0]", "time"): "--jam-time"}
 
 
 def _scenario_from_args(args):
@@ -230,20 +244,21 @@ def _scenario_from_args(args):
             ("--duration", "duration", args.duration, ("scenario", "duration")),
             ("--seed", "seed", args.seed, ("scenario", "seed")),
             ("--estimator", "estimator", args.estimator, None),
-            ("--autopilot", "depth_autopilot", args.autopilot, None)):
+            ("--depth-autopilot", "depth_autopilot", args.depth_autopilot, None),
+            ("--course-autopilot", "course_autopilot", args.course_autopilot, None)):
         if value is not None:
             changes[field_] = value
             if table_key:
                 given[table_key] = flag
-    if args.jam_deg is not None or args.at is not None:
+    if args.jam_deg is not None or args.jam_time is not None:
         jams = list(s.jams) or [dict(surface="delta_s", angle=math.radians(25.0), time=60.0)]
         first = dict(jams[0])
         if args.jam_deg is not None:
             first["angle"] = math.radians(args.jam_deg)
             given[("jams[0]", "angle_deg")] = "--jam-deg"
-        if args.at is not None:
-            first["time"] = args.at
-            given[("jams[0]", "time")] = "--at"
+        if args.jam_time is not None:
+            first["time"] = args.jam_time
+            given[("jams[0]", "time")] = "--jam-time"
         changes["jams"] = (first,) + tuple(jams[1:])
     if args.recovery is not None:
         changes["recovery"] = () if args.recovery in ("", "none") else parse_recovery(args.recovery)
@@ -296,15 +311,45 @@ def _cmd_run(args) -> int:
                 exc.args = (f"{exc}\n  - the run up to then is in {write_run(exc.partial, out, seaway)}",)
             raise
         path = write_run(result, out, seaway)
+    from .review import applicable, surface_note
+
     md = result.metadata
     lines = [f"{scenario.name}: {md['boat']} at {md['speed_kn']:.1f} kn, {md['depth']:g} m, {md['sea']}; "
-             f"depth autopilot {md['depth_autopilot']}, estimator {md['estimator']}, seed {md['seed']}"]
+             f"depth autopilot {md['depth_autopilot']}, course autopilot {md['course_autopilot']}, "
+             f"estimator {md['estimator']}" + ("" if "seed" in str(md['sea']) else f", seed {md['seed']}")]
     lines += [f"  event {e.time:7.1f} s  {e.kind}: {e.detail}" for e in result.events]
-    lines.append(metrics_table({scenario.name: result.metrics}))
+    lines.append(metrics_table({scenario.name: applicable(result.metrics, result)}))   # the printed table only
+    note = surface_note(result.metrics, result)
+    if note:
+        lines.append(note)
     summary.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"\nrun log: {path}\nsummary: {summary}\nopen the log with:  rerun {path}")
     return 0
+
+
+def _campaign_header(folder) -> str:
+    """'campaign periscope-depth: generic at 16 m; speeds 4, 6, 8 kn; sea states 3, 4; sea headings
+    0, 180 deg; 5 seeds; 120 s runs' from the folder's campaign.json (boat, speed, depth and sea);
+    the folder's name alone when it has none."""
+    from .campaign import load_spec
+    from .simulation.scenario import load_scenario
+
+    try:
+        spec = load_spec(folder)
+        scenario = load_scenario(spec.scenario)
+    except WorkbenchError:
+        return f"campaign {Path(folder).name} (no campaign.json: grid unknown)"
+    boat = Path(str(spec.boat or scenario.boat)).stem
+    depth = spec.depth if spec.depth is not None else scenario.depth
+
+    def values(v):
+        return ", ".join(f"{x:g}" for x in v)
+
+    return (f"campaign {spec.scenario}: {boat} at {depth:g} m; speeds {values(spec.speeds_kn)} kn; "
+            f"sea states {values(spec.sea_states)}; sea headings {values(spec.headings_deg)} deg; "
+            f"{len(spec.seeds)} seed{'s' if len(spec.seeds) != 1 else ''}; "
+            f"{spec.duration or scenario.duration:g} s runs")
 
 
 def _print_summary_plots(folder) -> None:
@@ -319,6 +364,7 @@ def _cmd_review(args) -> int:
     if Path(args.log).is_dir():
         from .campaign import summary_text
 
+        print(_campaign_header(args.log))
         print(summary_text(args.log))
         _print_summary_plots(args.log)
         return 0
@@ -433,6 +479,7 @@ def _cmd_campaign(args) -> int:
                else args.rrd.split(","))
         for p in write_case_logs(spec, folder, ids, design_for):
             print(f"case log: {p}")
+    print(_campaign_header(folder))
     print(summary_text(folder))
     print(f"\nresults: {Path(folder).resolve()}/chunks/*.parquet")
     _print_summary_plots(folder)
@@ -462,16 +509,57 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
-MANOEUVRES = ("turning-circle", "zigzag", "spiral", "pull-out", "meander", "limit-dive", "spiral-descent",
-              "acceleration", "deceleration", "load-supportability", "sternplane-jam-recovery",
-              "flooding-recovery", "buoyant-ascent")
+#: Each manoeuvre and the options it uses besides --boat, --out, --force and --plots (argparse
+#: dests); any other option given is refused rather than silently ignored.
+MANOEUVRES = {
+    "turning-circle": ("speed_kn", "depth", "rudder_deg", "depth_held"),
+    "zigzag": ("speed_kn", "depth", "plane", "rudder_deg", "stern_plane_deg"),
+    "spiral": ("speed_kn", "depth", "rudder_deg"),
+    "pull-out": ("speed_kn", "depth", "rudder_deg"),
+    "meander": ("speed_kn", "depth", "stern_plane_deg"),
+    "limit-dive": ("speed_kn", "depth", "stern_plane_deg"),
+    "spiral-descent": ("speed_kn", "depth", "rudder_deg", "stern_plane_deg"),
+    "acceleration": ("speed_kn", "depth"),
+    "deceleration": ("speed_kn", "depth"),
+    "load-supportability": ("speeds_kn", "depth"),
+    "sternplane-jam-recovery": ("speed_kn", "depth", "jam_deg", "jam_time"),
+    "flooding-recovery": ("speed_kn", "depth"),
+    "buoyant-ascent": ("speed_kn", "depth"),
+}
+#: The load-supportability speeds when --speeds-kn is not given [kn] (start:stop:step).
+LOAD_SPEEDS_KN = "2:16:2"
+#: Each manoeuvre option (argparse dest) and its value when it is not given.
+_MANOEUVRE_DEFAULTS = {"speed_kn": None, "depth": None, "rudder_deg": None, "stern_plane_deg": None,
+                       "plane": None, "speeds_kn": LOAD_SPEEDS_KN, "jam_deg": None, "jam_time": None,
+                       "depth_held": False}
+
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def _manoeuvre_problems(args) -> list[str]:
+    """Options given that the manoeuvre does not use (one problem each, naming the flag)."""
+    name, uses = args.name, MANOEUVRES[args.name]
+    problems = [f"{_flag(dest)}: not used by {name} (it takes {', '.join(_flag(o) for o in uses)})"
+                for dest, unset in _MANOEUVRE_DEFAULTS.items() if dest not in uses and getattr(args, dest) != unset]
+    if name == "zigzag":
+        plane = args.plane or "horizontal"
+        wrong = "stern_plane_deg" if plane == "horizontal" else "rudder_deg"
+        if getattr(args, wrong) is not None:
+            problems.append(f"{_flag(wrong)}: not used by a {plane} zigzag (it takes "
+                            f"{'--rudder-deg' if plane == 'horizontal' else '--stern-plane-deg'})")
+    return problems
 
 
 def _cmd_manoeuvre(args) -> int:
+    import inspect
+
     from controllers.for_scenario import design_for
 
     from .manoeuvres import emergency, horizontal, vertical
     from .manoeuvres.report import markdown, study_table
+    from .outputs import check_folder, check_output
     from .recording import check_writable, manoeuvre_blueprint, write_run, write_table
 
     from .validation import MAX_DEPTH, number, raise_problems
@@ -479,73 +567,94 @@ def _cmd_manoeuvre(args) -> int:
     name = args.name
     boat = load_boat(args.boat)
     lim = boat.limits
-    angle_limit = lim.delta_r_max if name in ("zigzag",) and args.plane == "horizontal" else lim.delta_s_max
-    raise_problems(f"subsim manoeuvre {name}", [
+    raise_problems(f"subsim manoeuvre {name}", _manoeuvre_problems(args) + [
         _speed_problem(boat, "--speed-kn", args.speed_kn) if args.speed_kn is not None else None,
-        number("--depth", args.depth, 0.0, MAX_DEPTH, "m", lo_open=True),
+        number("--depth", args.depth, 0.0, MAX_DEPTH, "m", lo_open=True) if args.depth is not None else None,
+        number("--jam-time", args.jam_time, 0.0, math.inf, "s") if args.jam_time is not None else None,
         _angle_problem(boat, "--rudder-deg", args.rudder_deg, lim.delta_r_max),
-        _angle_problem(boat, "--angle-deg", args.angle_deg, angle_limit),
+        _angle_problem(boat, "--stern-plane-deg", args.stern_plane_deg, lim.delta_s_max),
         _angle_problem(boat, "--jam-deg", args.jam_deg, lim.delta_s_max)])
-    tag = "-".join([name] + ([args.plane] if name == "zigzag" else [])
-                   + [f"{k}{v:g}" for k, v in (("v", args.speed_kn), ("r", args.rudder_deg), ("a", args.angle_deg),
-                                               ("d", args.depth)) if v is not None])
-    out = check_writable(args.out or f"runs/{safe_name(tag)}.rrd", force=args.force)
+    speeds = _grid(args.speeds_kn, name="--speeds-kn") if name == "load-supportability" else None
+    plane = args.plane or "horizontal"
+    tag = "-".join([name] + ([plane] if name == "zigzag" else [])
+                   + ([safe_name(args.speeds_kn)] if name == "load-supportability" else [])
+                   + [f"{k}{v:g}" for k, v in (("v", args.speed_kn), ("r", args.rudder_deg),
+                                               ("s", args.stern_plane_deg), ("j", args.jam_deg),
+                                               ("t", args.jam_time), ("d", args.depth)) if v is not None]
+                   + (["held"] if args.depth_held else []))
+    out = check_writable(args.out or f"runs/{safe_name(tag)}.rrd", force=args.force)   # before the run
+    png = None
+    if args.plots:
+        png = check_output(check_folder(args.plots, "--plots") / f"{out.stem}.png", suffix=".png",
+                           force=args.force, flag="--plots")
     model = build_model(boat)
+
+    def given(**kw):
+        """Only the options the user gave: every other value is the study function's own default."""
+        return {k: v for k, v in kw.items() if v is not None}
+
+    sp, rd, sd, depth_m = args.speed_kn, args.rudder_deg, args.stern_plane_deg, args.depth
     keeper = None
     if args.depth_held:
         from controllers import depth as depth_design
 
-        from .linear.linearize import linearize
+        from .linear.linearize import linear_matrices
         from .linear.trim import trim
 
-        keeper = depth_design.design_lqr(linearize(model, trim(model, args.speed_kn or 10.0, args.depth)).vertical())
+        own = inspect.signature(horizontal.turning_circle).parameters      # the study's own defaults
+        keeper = depth_design.design_lqr(linear_matrices(model, trim(
+            model, own["speed_kn"].default if sp is None else sp,
+            own["depth"].default if depth_m is None else depth_m)).vertical())
 
-    def given(**kw):
-        """Only the flags the user gave: every other value is the study function's own default."""
-        return {k: v for k, v in kw.items() if v is not None}
-
-    sp, rd, ang, depth_m = args.speed_kn, args.rudder_deg, args.angle_deg, args.depth
     studies = {
-        "turning-circle": lambda: horizontal.turning_circle(model, **given(speed_kn=sp, rudder_deg=rd),
-                                                            depth=depth_m, depth_keeper=keeper),
-        "zigzag": lambda: horizontal.zigzag(model, **given(speed_kn=sp, angle_deg=ang), plane=args.plane,
-                                            depth=depth_m),
-        "spiral": lambda: horizontal.spiral(model, **given(speed_kn=sp, max_rudder_deg=rd), depth=depth_m),
-        "pull-out": lambda: horizontal.pull_out(model, **given(speed_kn=sp, rudder_deg=rd), depth=depth_m),
-        "meander": lambda: vertical.meander(model, **given(speed_kn=sp, amplitude_deg=ang), depth=depth_m),
-        "limit-dive": lambda: vertical.limit_dive(model, **given(speed_kn=sp, plane_deg=ang), depth=depth_m),
-        "spiral-descent": lambda: vertical.spiral_descent(model, **given(speed_kn=sp, rudder_deg=rd, plane_deg=ang),
-                                                          depth=depth_m),
-        "acceleration": lambda: vertical.acceleration(model, **given(speed_kn=sp), depth=depth_m),
-        "deceleration": lambda: vertical.deceleration(model, **given(speed_kn=sp), depth=depth_m),
-        "load-supportability": lambda: vertical.load_supportability(boat, _grid(args.speeds_kn, name="--speeds-kn"),
-                                                                     depth_m),
+        "turning-circle": lambda: horizontal.turning_circle(model, **given(speed_kn=sp, rudder_deg=rd, depth=depth_m),
+                                                            depth_keeper=keeper),
+        "zigzag": lambda: horizontal.zigzag(model, **given(speed_kn=sp, angle_deg=rd if plane == "horizontal" else sd,
+                                                           plane=args.plane, depth=depth_m)),
+        "spiral": lambda: horizontal.spiral(model, **given(speed_kn=sp, max_rudder_deg=rd, depth=depth_m)),
+        "pull-out": lambda: horizontal.pull_out(model, **given(speed_kn=sp, rudder_deg=rd, depth=depth_m)),
+        "meander": lambda: vertical.meander(model, **given(speed_kn=sp, amplitude_deg=sd, depth=depth_m)),
+        "limit-dive": lambda: vertical.limit_dive(model, **given(speed_kn=sp, plane_deg=sd, depth=depth_m)),
+        "spiral-descent": lambda: vertical.spiral_descent(model, **given(speed_kn=sp, rudder_deg=rd, plane_deg=sd,
+                                                                         depth=depth_m)),
+        "acceleration": lambda: vertical.acceleration(model, **given(speed_kn=sp, depth=depth_m)),
+        "deceleration": lambda: vertical.deceleration(model, **given(speed_kn=sp, depth=depth_m)),
+        "load-supportability": lambda: vertical.load_supportability(boat, speeds, **given(depth=depth_m)),
         "sternplane-jam-recovery": lambda: emergency.sternplane_jam_recovery(
-            model, design_for, **given(speed_kn=sp, jam_deg=args.jam_deg), depth=depth_m),
-        "flooding-recovery": lambda: emergency.flooding_recovery(model, design_for, depth_m, **given(speed_kn=sp)),
-        "buoyant-ascent": lambda: emergency.buoyant_ascent(model, design_for, depth_m, **given(speed_kn=sp)),
+            model, design_for, **given(speed_kn=sp, jam_deg=args.jam_deg, at=args.jam_time, depth=depth_m)),
+        "flooding-recovery": lambda: emergency.flooding_recovery(model, design_for, **given(speed_kn=sp,
+                                                                                           depth=depth_m)),
+        "buoyant-ascent": lambda: emergency.buoyant_ascent(model, design_for, **given(speed_kn=sp, depth=depth_m)),
     }
     study = studies[name]()
-    md = study.runs[0].metadata if study.runs else {}
-    print(f"{name}: {boat.name}" + (f", {md['speed_kn']:.1f} kn" if "speed_kn" in md else "")
-          + f", {md.get('depth', depth_m):g} m, {md.get('sea', 'calm')}")
+    print(_manoeuvre_header(name, boat, study, speeds, depth_m if depth_m is not None else
+                            inspect.signature(vertical.load_supportability).parameters["depth"].default))
     print(study_table(study))
     if study.runs:
-        plane = "horizontal" if name in ("turning-circle", "spiral", "pull-out") or (
-            name == "zigzag" and args.plane == "horizontal") else "vertical"
+        layout = "horizontal" if name in ("turning-circle", "spiral", "pull-out") or (
+            name == "zigzag" and plane == "horizontal") else "vertical"
         result = dataclasses.replace(study.runs[-1], metadata={**study.runs[-1].metadata, "scenario": name})
-        path = write_run(result, out, layout=manoeuvre_blueprint(plane), report=markdown(study))
+        path = write_run(result, out, layout=manoeuvre_blueprint(layout), report=markdown(study))
     else:
         d = study.data
         path = write_table(out, name, "speed_kn", d["speeds_kn"], {"heavy_t": d["heavy_t"], "light_t": d["light_t"]},
                            markdown(study))
     print(f"\nrun log: {path}\nopen it with:  rerun {path}")
-    if args.plot:
+    if png is not None:
         from .manoeuvres.plots import save_plot
 
-        png = save_plot(study, Path(str(path)[:-4] + ".png"), boat=boat.name)
-        print(f"plot: {png}")
+        print(f"plot: {save_plot(study, png, boat=boat.name)}")
     return 0
+
+
+def _manoeuvre_header(name, boat, study, speeds, table_depth) -> str:
+    """'zigzag: generic, 10.0 kn, 100 m, calm': boat, speed (or the speeds), depth and sea, from the
+    study's first run (a table study: its speeds and ``table_depth`` [m], in calm water)."""
+    if study.runs:
+        md = study.runs[0].metadata
+        return f"{name}: {boat.name}, {md['speed_kn']:.1f} kn, {md['depth']:g} m, {md.get('sea', 'calm')}"
+    return (f"{name}: {boat.name}, {min(speeds):g} to {max(speeds):g} kn ({len(speeds)} speeds), "
+            f"{table_depth:g} m, calm")
 
 
 class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -553,12 +662,17 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        if action.default not in (None, argparse.SUPPRESS, False) and "%(default)" not in text \
-                and "default" not in text and action.option_strings:
+        if not any(action.default is v for v in (None, argparse.SUPPRESS, False)) and "%(default)" not in text \
+                and "default" not in text and action.option_strings:          # 0 and 0.0 are defaults too
             text += " (default: %(default)s)"
-        elif action.default is None and action.option_strings and "default" not in text and action.nargs != 0:
-            text += " (default: the scenario's or the study's own)"
+        elif action.default is None and action.option_strings and "default" not in text and action.nargs != 0 \
+                and not action.required:
+            text += " (default: none)"
         return text
+
+
+class _TableHelpFormatter(argparse.RawDescriptionHelpFormatter, _HelpFormatter):
+    """_HelpFormatter with the description kept as written (for a table in it)."""
 
 
 def _version() -> str:
@@ -584,40 +698,41 @@ def build_parser() -> argparse.ArgumentParser:
 
     def add_parser(name, **kw):       # --debug, defaults shown, the help as the description, on every subcommand
         kw.setdefault("description", kw.get("help", "")[:1].upper() + kw.get("help", "")[1:] + ".")
-        return _add(name, parents=[common], formatter_class=_HelpFormatter, **kw)
+        kw.setdefault("formatter_class", _HelpFormatter)
+        return _add(name, parents=[common], **kw)
     sub.add_parser = add_parser
 
     p = sub.add_parser("boats", help="one-line summary of every shipped boat")
     p.set_defaults(func=_cmd_boats)
 
     p = sub.add_parser("show", help="describe one boat file")
-    p.add_argument("boat", help="shipped boat name or path to a TOML file")
+    p.add_argument("--boat", default=DEFAULT_BOAT)
     p.set_defaults(func=_cmd_show)
 
-    p = sub.add_parser("openloop", help="open-loop straight run with optional plane/rudder steps")
-    p.add_argument("--boat", default="generic")
+    p = sub.add_parser("openloop", help="open-loop straight run in calm water with optional plane/rudder steps")
+    p.add_argument("--boat", default=DEFAULT_BOAT)
     p.add_argument("--speed-kn", type=float, default=8.0)
-    p.add_argument("--depth", type=float, default=50.0, help="m")
-    p.add_argument("--duration", type=float, default=300.0, help="s")
-    p.add_argument("--dt", type=float, default=0.1, help="s")
-    p.add_argument("--delta-s-deg", type=float, default=0.0)
+    p.add_argument("--depth", type=float, default=50.0)
+    p.add_argument("--duration", type=float, default=300.0)
+    p.add_argument("--dt", type=float, default=0.1)
+    p.add_argument("--stern-plane-deg", type=float, default=0.0, help="stern-plane step [deg]")
     p.add_argument("--rudder-deg", type=float, default=0.0, help="rudder step [deg], + turns to port")
-    p.add_argument("--at", type=float, default=60.0, help="time of the steps [s]")
+    p.add_argument("--step-time", type=float, default=60.0, help="time of the plane and rudder steps [s]")
     p.add_argument("--out", default="runs/openloop-summary.txt")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(func=_cmd_openloop)
 
     p = sub.add_parser("seaway", help="a sea state's gauge error, wave loads and suction at a depth")
-    p.add_argument("sea_state", type=int, nargs="?", default=5, help="NATO/Bales sea state 1-8")
+    p.add_argument("--sea-state", type=int, default=5, help="NATO/Bales sea state 1-8 (or give --hs and --tp)")
     p.add_argument("--hs", type=float, default=None, help="significant height [m] (with --tp)")
     p.add_argument("--tp", type=float, default=None, help="peak period [s]")
     p.add_argument("--spectrum", default="bretschneider",
                    choices=["bretschneider", "pierson_moskowitz", "ittc", "jonswap"])
     p.add_argument("--gamma", type=float, default=None, help="JONSWAP peak enhancement")
-    p.add_argument("--boat", default="generic")
-    p.add_argument("--depth", type=float, default=18.0, help="m")
+    p.add_argument("--boat", default=DEFAULT_BOAT)
+    p.add_argument("--depth", type=float, default=18.0)
     p.add_argument("--speed-kn", type=float, default=6.0)
-    p.add_argument("--heading-deg", type=float, default=180.0, help="180 head seas, 0 following")
+    p.add_argument("--heading-deg", type=float, default=180.0)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--components", type=int, default=300)
     p.add_argument("--spreading", action="store_true", help="cos^2 spreading (short-crested)")
@@ -627,15 +742,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="built-in scenario name (see 'subsim scenarios') or a TOML file")
     p.add_argument("--boat", default=None)
     p.add_argument("--sea-state", type=int, default=None)
-    p.add_argument("--heading-deg", type=float, default=None, help="sea heading, 180 head seas")
+    p.add_argument("--heading-deg", type=float, default=None)
     p.add_argument("--speed-kn", type=float, default=None)
-    p.add_argument("--depth", type=float, default=None, help="m")
-    p.add_argument("--duration", type=float, default=None, help="s")
+    p.add_argument("--depth", type=float, default=None)
+    p.add_argument("--duration", type=float, default=None)
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--estimator", choices=["kalman", "notch", "none"], default=None)
-    p.add_argument("--autopilot", choices=["lqr", "pid", "none"], default=None, help="depth autopilot")
-    p.add_argument("--jam-deg", type=float, default=None, help="stern-plane jam angle")
-    p.add_argument("--at", type=float, default=None, help="jam time [s]")
+    p.add_argument("--depth-autopilot", choices=CHOICES["depth_autopilot"], default=None)
+    p.add_argument("--course-autopilot", choices=CHOICES["course_autopilot"], default=None)
+    p.add_argument("--estimator", choices=CHOICES["estimator"], default=None)
+    p.add_argument("--jam-deg", type=float, default=None, help="angle of the scenario's first jam [deg]")
+    p.add_argument("--jam-time", type=float, default=None, help="time of the scenario's first jam [s]")
     p.add_argument("--recovery", default=None, help="comma list of rudder, back-emergency, blow (or none)")
     p.add_argument("--out", default=None, help="the .rrd to write (default runs/NAME.rrd)")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
@@ -645,20 +761,31 @@ def build_parser() -> argparse.ArgumentParser:
                         "(e.g. rerun+http://127.0.0.1:9876/proxy); the .rrd is written as well")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("manoeuvre", help="a standard manoeuvre: metrics table, .rrd and (--plot) the classic plot")
-    p.add_argument("name", choices=MANOEUVRES)
-    p.add_argument("--boat", default="generic")
+    p = sub.add_parser("manoeuvre", help="a standard manoeuvre: metrics table, .rrd and (--plots) the classic plot",
+                       formatter_class=_TableHelpFormatter,
+                       description="A standard manoeuvre: metrics table, .rrd and (--plots) the classic plot.\n\n"
+                                   "Each takes --boat, --out, --force and --plots, and these (others are refused):\n"
+                                   + "\n".join(f"  {m:<25}{' '.join(_flag(o) for o in opts)}"
+                                                for m, opts in MANOEUVRES.items()))
+    p.add_argument("name", choices=list(MANOEUVRES), metavar="MANOEUVRE", help=", ".join(MANOEUVRES))
+    p.add_argument("--boat", default=DEFAULT_BOAT)
     p.add_argument("--speed-kn", type=float, default=None)
-    p.add_argument("--depth", type=float, default=100.0, help="m")
-    p.add_argument("--rudder-deg", type=float, default=None)
-    p.add_argument("--angle-deg", type=float, default=None, help="zig-zag, meander or plane angle")
-    p.add_argument("--plane", choices=["horizontal", "vertical"], default="horizontal")
-    p.add_argument("--speeds-kn", default="2:16:2", help="load supportability speeds")
-    p.add_argument("--jam-deg", type=float, default=None, help="sternplane-jam-recovery: jam angle [deg]")
+    p.add_argument("--depth", type=float, default=None)
+    p.add_argument("--rudder-deg", type=float, default=None,
+                   help="rudder angle [deg], + turns to port: the turn's, the pull-out's, the spiral's largest, "
+                        "the horizontal zig-zag's (order and check angle)")
+    p.add_argument("--stern-plane-deg", type=float, default=None,
+                   help="stern-plane angle [deg], + dives: the limit dive's and spiral descent's (from trim), the "
+                        "meander's amplitude, the vertical zig-zag's (order and check angle)")
+    p.add_argument("--plane", choices=["horizontal", "vertical"], default=None, help="the zig-zag's plane")
+    p.add_argument("--speeds-kn", default=LOAD_SPEEDS_KN, help="load supportability speeds: list or start:stop:step")
+    p.add_argument("--jam-deg", type=float, default=None, help="stern-plane jam angle [deg]")
+    p.add_argument("--jam-time", type=float, default=None, help="time of the stern-plane jam [s]")
     p.add_argument("--depth-held", action="store_true", help="turning circle with the depth autopilot on")
-    p.add_argument("--plot", action="store_true")
-    p.add_argument("--out", default=None)
-    p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    p.add_argument("--plots", default=None, metavar="DIR", help="folder for the manoeuvre's classic plot (PNG)")
+    p.add_argument("--out", default=None, help="the .rrd to write (default runs/TAG.rrd, TAG from the manoeuvre "
+                                               "and the options given)")
+    p.add_argument("--force", action="store_true", help="overwrite --out and the plot if they exist")
     p.set_defaults(func=_cmd_manoeuvre)
 
     p = sub.add_parser("campaign", help="many seaway cases, batched locally or on a Dask cluster")
@@ -700,16 +827,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(func=_cmd_scenarios)
 
-    p = sub.add_parser("design", help="design the default depth and course autopilots and the estimator")
-    p.add_argument("boat", nargs="?", default="generic")
+    p = sub.add_parser("design", help="design the depth and course autopilots and the depth estimator")
+    p.add_argument("--boat", default=DEFAULT_BOAT)
     p.add_argument("--speed-kn", type=float, default=6.0)
-    p.add_argument("--depth", type=float, default=18.0, help="m")
+    p.add_argument("--depth", type=float, default=18.0)
     p.add_argument("--sea-state", type=int, default=5)
     p.add_argument("--heading-deg", type=float, default=180.0)
-    p.add_argument("--depth-autopilot", choices=["lqr", "pid"], default="lqr")
-    p.add_argument("--course-autopilot", choices=["lqr", "pid"], default="pid")
+    p.add_argument("--depth-autopilot", choices=[c for c in CHOICES["depth_autopilot"] if c != "none"],
+                   default=Scenario.depth_autopilot)
+    p.add_argument("--course-autopilot", choices=[c for c in CHOICES["course_autopilot"] if c != "none"],
+                   default=Scenario.course_autopilot)
+    p.add_argument("--estimator", choices=CHOICES["estimator"], default=Scenario.estimator)
     p.add_argument("--rate-hz", type=float, default=10.0)
-    p.add_argument("--plots", default=None, help="folder for Bode and step PNGs")
+    p.add_argument("--plots", default=None, metavar="DIR", help="folder for Bode and step PNGs")
+    p.add_argument("--force", action="store_true", help="overwrite the PNGs in --plots if they exist")
     p.set_defaults(func=_cmd_design)
 
     p = sub.add_parser("estimate", help="estimate a boat file from a geometry file (hull, appendages, mass)")
@@ -732,28 +863,40 @@ def build_parser() -> argparse.ArgumentParser:
 #: Help for options that share a meaning across subcommands (one name for one thing).
 COMMON_HELP = {
     "--boat": "shipped boat name (see 'subsim boats') or a boat TOML file",
-    "--speed-kn": "speed through the water [kn]", "--depth": "depth [m]", "--duration": "run length [s]",
+    "--speed-kn": "speed through the water [kn]", "--depth": "depth [m]",
     "--seed": "random seed (seaway and sensor noise)", "--sea-state": "NATO/Bales sea state 0-8",
     "--heading-deg": "sea heading relative to the boat [deg]: 180 head seas, 0 following",
     "--rudder-deg": "rudder angle [deg], + turns to port", "--out": "the file to write",
-    "--plot": "also write the manoeuvre's classic plot (PNG) beside the log",
     "--plane": "horizontal (rudder, heading) or vertical (stern planes, pitch)",
     "--against": "a second run log: metrics side by side with the differences",
-    "--estimator": "depth estimator (default: the scenario's)", "--components": "wave components",
+    "--estimator": "depth estimator", "--components": "wave components",
     "--spectrum": "wave spectrum", "--depth-autopilot": "depth autopilot", "--course-autopilot": "course autopilot",
-    "--rate-hz": "controller rate [Hz]", "--dt": "plant step [s]", "--delta-s-deg": "stern-plane step [deg]",
+    "--rate-hz": "controller rate [Hz]", "--dt": "plant step [s]", "--duration": "run length [s]",
 }
 
+#: What an option left out (default None) means, per subcommand, for its --help.
+NONE_MEANS = {"run": "the scenario's", "manoeuvre": "the manoeuvre's own", "campaign": "the scenario's"}
+NONE_MEANS_OPTION = {"--scheduler": "run locally", "--resume": "a new campaign in --out", "--plots": "no plots",
+                     "--hs": "from --sea-state", "--tp": "from --sea-state", "--gamma": "the spectrum's own",
+                     "--against": "none", "--rrd": "none", "--view": "no viewer"}
 
-def _fill_help(parser) -> None:
-    """Give every option without help its common meaning (so --help shows it and its default)."""
+
+def _fill_help(parser, command: str | None = None) -> None:
+    """Give every option without help its common meaning, and every option whose default is None
+    what leaving it out means (so --help shows each option's meaning and default)."""
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            for sub in action.choices.values():
-                _fill_help(sub)
-        elif action.help is None:
-            name = next((o for o in action.option_strings if o.startswith("--")), None)
+            for name, sub in action.choices.items():
+                _fill_help(sub, name)
+            continue
+        name = next((o for o in action.option_strings if o.startswith("--")), None)
+        if action.help is None:
             action.help = COMMON_HELP.get(name, action.dest.replace("_", " ") if name else "see the README")
+        if (name and action.default is None and not action.required and action.nargs != 0
+                and "default" not in action.help):
+            means = NONE_MEANS_OPTION.get(name) or NONE_MEANS.get(command)
+            if means:
+                action.help += f" (default: {means})"
 
 
 def _error_lines(exc: Exception) -> list[str]:

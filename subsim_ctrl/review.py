@@ -18,6 +18,14 @@ Kinds of run (:func:`run_kind`) and what the review shows for each:
   :mod:`subsim_ctrl.manoeuvres.horizontal`): advance, transfer, tactical diameter, ...;
 * ``vertical``: vertical zig-zag, meander, limit dive, spiral descent, speed changes;
 * ``table``: a study without a time history (load supportability): its table.
+
+The surface metrics (:data:`SURFACE_METRICS`: sail and hull broaches, mast exposure) are shown
+only where they apply (:func:`applicable`): when the boat came near the surface, i.e. its
+highest point (the mast head, else the sail top, else the hull top) was within
+:data:`NEAR_SURFACE_M` of the local wave surface at some time of the metrics' window (after the
+warm-up). A run at 100 m has no mast exposure to speak of; a periscope-depth run, or an ascent
+to the surface, has. This is a rule of what is printed: the stored metrics (``result.metrics``,
+:func:`logged_metrics`, campaign rows) keep every value.
 """
 
 from __future__ import annotations
@@ -97,6 +105,61 @@ EXTRA_LABELS = {
     "time_to_stop_s": ("time to stop [s]", "{:.1f}"),
     "head_reach_m": ("head reach [m]", "{:.1f}"),
 }
+
+
+#: The metrics of the boat at the surface, shown only where they apply (:func:`applicable`).
+SURFACE_METRICS = ("broach_events", "first_broach_s", "hull_broach_events", "mast_exposure_mean_m",
+                   "mast_exposure_max_m", "mast_exposed_percent", "mast_over_exposed_percent")
+#: How near [m] the boat's highest point must come to the local wave surface for the surface
+#: metrics to apply: 10 m covers a periscope-depth run ordered a few metres too deep (whose
+#: "mast exposed 0 %" says something) and leaves out a boat that is not trying to use its mast.
+NEAR_SURFACE_M = 10.0
+
+
+def surface_clearance(run) -> float:
+    """Least depth [m] of the boat's highest point below the local wave surface after the warm-up.
+
+    The highest point is the mast head, else the sail top, else the hull top (the first the run's
+    signals hold); negative when it broke the surface. nan when the run has none of them.
+
+    Parameters
+    ----------
+    run : run-like
+        ``t`` [s], ``metadata`` and ``run[name] -> (n,)`` (a RunResult or a LoggedRun).
+    """
+    t = np.asarray(run.t)
+    warm = t >= float(run.metadata.get("metric_parameters", {}).get("warmup", 0.0))
+    if warm.sum() < 3:                     # as compute_metrics: too short a window is the whole run
+        warm = np.ones_like(t, dtype=bool)
+    for depth_below_surface in (lambda: -run["mast_exposure"], lambda: run["sail_top_depth"] + run["eta_sail"],
+                                lambda: run["hull_top_depth"] + run["eta_hull"]):
+        try:
+            d = np.asarray(depth_below_surface(), dtype=float)
+        except (KeyError, IndexError, ValueError):
+            continue
+        if len(d) == len(t) and np.all(np.isfinite(d)):
+            return float(d[warm].min())
+    return math.nan
+
+
+def applicable(metrics: dict, run) -> dict:
+    """The metrics that apply to ``run``: :data:`SURFACE_METRICS` only when its highest point came
+    within :data:`NEAR_SURFACE_M` of the local wave surface (:func:`surface_clearance`); the
+    others as they are. A new dict, in the same order; ``metrics`` is not changed."""
+    clearance = surface_clearance(run)
+    if clearance <= NEAR_SURFACE_M:
+        return dict(metrics)
+    return {k: v for k, v in metrics.items() if k not in SURFACE_METRICS}
+
+
+def surface_note(metrics: dict, run) -> str | None:
+    """One line saying which surface metrics :func:`applicable` left out and why (None if none)."""
+    left_out = [k for k in metrics if k in SURFACE_METRICS]
+    if not left_out or len(applicable(metrics, run)) == len(metrics):
+        return None
+    what = "mast exposure and broaches" if any(k.startswith("mast") for k in left_out) else "broaches"
+    return (f"({what} not shown: the boat's highest point stayed {surface_clearance(run):.1f} m or more below "
+            f"the waves; they are shown within {NEAR_SURFACE_M:g} m)")
 
 
 def label(name: str) -> str:
@@ -313,13 +376,14 @@ def _events(run) -> list:
 
 
 def kind_metrics(run) -> dict:
-    """The metrics that belong to the run's kind, recomputed from its signals, in print order."""
+    """The metrics that belong to the run's kind and apply to it (:func:`applicable`), recomputed
+    from its signals, in print order."""
     md = run.metadata
     kind = run_kind(md, run)
     if kind == "table":
         return table_metrics(run)
     events = _events(run)
-    base = compute_metrics(run.t, lambda name: run[name], dict(md.get("metric_parameters", {})))
+    base = applicable(compute_metrics(run.t, lambda name: run[name], dict(md.get("metric_parameters", {}))), run)
     m = {k: base[k] for k in RUN_METRICS[kind] if k in base}
     if kind == "change":
         m.update(_change_metrics(run))
@@ -420,8 +484,10 @@ def describe(run) -> str:
     kind = run_kind(md, run)
     if kind == "table":
         return f"{run.path}: {md.get('scenario')} ({', '.join(run.signals)} over {len(run.t)} {md.get('index')})"
-    return (f"{run.path}: {md.get('scenario')} ({kind}) on {md.get('boat')}, {md.get('sea')}, seed {md.get('seed')}, "
-            f"{run.t[-1]:.0f} s, {len(run.events)} events")
+    where = ", ".join(x for x in (f"{md['speed_kn']:.1f} kn" if isinstance(md.get("speed_kn"), (int, float)) else "",
+                                  f"{md['depth']:g} m" if isinstance(md.get("depth"), (int, float)) else "") if x)
+    return (f"{run.path}: {md.get('scenario')} ({kind}) on {md.get('boat')}, {where + ', ' if where else ''}"
+            f"{md.get('sea')}, seed {md.get('seed')}, {run.t[-1]:.0f} s, {len(run.events)} events")
 
 
 def review_text(path, against=None) -> str:

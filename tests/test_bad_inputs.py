@@ -52,7 +52,7 @@ CASES = [
     (["run", "periscope-depth", "--heading-deg", "1e6"], "--heading-deg"),
     (["run", "sternplane-jam", "--jam-deg", "nan"], "--jam-deg"),
     (["run", "sternplane-jam", "--jam-deg", "60"], "--jam-deg"),
-    (["run", "sternplane-jam", "--at", "-1"], "--at"),
+    (["run", "sternplane-jam", "--jam-time", "-1"], "--jam-time"),
     (["run", "sternplane-jam", "--recovery", "pray"], "--recovery"),
     (["run", "no-such-scenario"], "no-such-scenario"),
     (["run", "periscope-dept"], "did you mean 'periscope-depth'"),
@@ -62,7 +62,7 @@ CASES = [
     (["run", "periscope-depth", "--out", "{tmp}/existing.rrd"], "--force"),
     (["run", "periscope-depth", "--boat", "no-such-boat"], "no-such-boat"),
     (["run", "periscope-depth", "--estimator", "magic"], "--estimator"),
-    (["run", "periscope-depth", "--autopilot", "magic"], "--autopilot"),
+    (["run", "periscope-depth", "--depth-autopilot", "magic"], "--depth-autopilot"),
     (["run", "{tmp}/bad-scenario-speed.toml"], "[initial] speed_kn"),
     (["run", "{tmp}/bad-scenario-rate.toml"], "controller_rate_hz"),
     (["run", "{tmp}/bad-scenario-jam.toml"], "[jams[0]] angle_deg"),
@@ -78,8 +78,8 @@ CASES = [
     (["manoeuvre", "turning-circle", "--speed-kn", "0"], "--speed-kn"),
     (["manoeuvre", "turning-circle", "--speed-kn", "40"], "--speed-kn"),
     (["manoeuvre", "turning-circle", "--depth", "-5"], "--depth"),
-    (["manoeuvre", "zigzag", "--angle-deg", "45"], "--angle-deg"),
-    (["manoeuvre", "limit-dive", "--angle-deg", "-60"], "--angle-deg"),
+    (["manoeuvre", "zigzag", "--rudder-deg", "45"], "--rudder-deg"),
+    (["manoeuvre", "limit-dive", "--stern-plane-deg", "-60"], "--stern-plane-deg"),
     (["manoeuvre", "sternplane-jam-recovery", "--jam-deg", "80"], "--jam-deg"),
     (["manoeuvre", "turning-circle", "--out", "{tmp}"], "must end in .rrd"),
     (["manoeuvre", "turning-circle", "--out", "{tmp}/existing.rrd"], "--force"),
@@ -119,14 +119,14 @@ CASES = [
     (["design", "--sea-state", "12"], "--sea-state"),
     (["design", "--rate-hz", "0"], "--rate-hz"),
     (["design", "--plots", "{tmp}/existing.rrd"], "--plots"),
-    (["show", "no-such-boat"], "no-such-boat"),
-    (["show", "{tmp}/boat-utf8.toml"], "UTF-8"),
-    (["show", "{tmp}/boat-nan.toml"], "[mass] m"),
-    (["show", "{tmp}/boat-speeds.toml"], "speed_min_kn"),
-    (["show", "{tmp}/boat-rpm.toml"], "u_c_per_rpm"),
-    (["show", "{tmp}/boat-wb.toml"], "out_of_trim"),
-    (["show", "{tmp}/boat-tanks.toml"], "ballast_tanks"),
-    (["show", "{tmp}/boat-diameter.toml"], "[geometry] diameter"),
+    (["show", "--boat", "no-such-boat"], "no-such-boat"),
+    (["show", "--boat", "{tmp}/boat-utf8.toml"], "UTF-8"),
+    (["show", "--boat", "{tmp}/boat-nan.toml"], "[mass] m"),
+    (["show", "--boat", "{tmp}/boat-speeds.toml"], "speed_min_kn"),
+    (["show", "--boat", "{tmp}/boat-rpm.toml"], "u_c_per_rpm"),
+    (["show", "--boat", "{tmp}/boat-wb.toml"], "out_of_trim"),
+    (["show", "--boat", "{tmp}/boat-tanks.toml"], "ballast_tanks"),
+    (["show", "--boat", "{tmp}/boat-diameter.toml"], "[geometry] diameter"),
     (["review", "{tmp}/missing.rrd"], "missing.rrd"),
     (["review", "{tmp}/existing.rrd"], "existing.rrd"),
 ]
@@ -228,7 +228,7 @@ def test_a_diverging_run_exits_1_and_keeps_the_log(tmp_path, capsys):
 
 def test_warnings_are_one_line(tmp_path):
     boat = boat_with(tmp_path, "M_q = ", "M_q = 0.01 #")
-    proc = subprocess.run([sys.executable, "-m", "subsim_ctrl.cli", "show", boat], capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "subsim_ctrl.cli", "show", "--boat", boat], capture_output=True, text=True)
     warning_lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     assert proc.returncode == 0
     assert warning_lines and all(ln.startswith("subsim: warning: ") for ln in warning_lines), proc.stderr
@@ -236,7 +236,7 @@ def test_warnings_are_one_line(tmp_path):
 
 
 def test_a_broken_pipe_is_silent():
-    proc = subprocess.run(f"{sys.executable} -m subsim_ctrl.cli show generic | head -c 10", shell=True,
+    proc = subprocess.run(f"{sys.executable} -m subsim_ctrl.cli show --boat generic | head -c 10", shell=True,
                           capture_output=True, text=True)
     assert proc.stderr == ""
 

@@ -1,10 +1,16 @@
 """House rules on imports: only one module imports rerun; only the linearise and design
-modules import python-control; the core of subsim_ctrl never imports controllers."""
+modules import python-control; the core of subsim_ctrl never imports controllers; the
+commands that need no reports, plots or filterpy objects run without importing them."""
 
 from __future__ import annotations
 
 import ast
+import json
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,6 +45,39 @@ def test_only_linearise_and_design_modules_import_control():
 
 
 def test_core_never_imports_controllers():
+    entry_points = ("cli.py", "precompile.py")       # applications on top of both sides, not the core
     users = [p.relative_to(ROOT).as_posix() for p in modules("subsim_ctrl")
-             if "controllers" in imports_of(p) and p.name != "cli.py"]
+             if "controllers" in imports_of(p) and p.name not in entry_points]
     assert users == []
+
+
+#: Heavy packages only design reports, plots, margins and filterpy objects need (python-control
+#: brings matplotlib, scipy.signal and scipy.stats; filterpy brings them as well).
+REPORT_ONLY = ("control", "filterpy", "matplotlib", "scipy.signal", "scipy.stats")
+
+
+def modules_after(argv: list[str], cwd: Path) -> list[str]:
+    """Run ``subsim_ctrl.cli.main(argv)`` in a fresh interpreter; the REPORT_ONLY modules it imported."""
+    code = ("import json, sys\n"
+            "from subsim_ctrl.cli import main\n"
+            f"status = main({argv!r})\n"
+            f"print(json.dumps([status, [m for m in {REPORT_ONLY!r} if m in sys.modules]]))\n")
+    done = subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    status, loaded = json.loads(done.stdout.strip().splitlines()[-1])
+    assert status == 0
+    return loaded
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "periscope-depth", "--duration", "5", "--out", "pd.rrd", "--force", "--quiet"],
+    ["manoeuvre", "turning-circle", "--out", "tc.rrd", "--force"],
+    ["manoeuvre", "turning-circle", "--depth-held", "--out", "tch.rrd", "--force"],
+    ["trim", "--speed-kn", "8"],
+    ["linearize", "--speed-kn", "8"],
+    ["show"],
+], ids=lambda argv: "-".join(a for a in argv[:3] if not a.endswith(".rrd")))
+def test_light_commands_import_no_report_packages(argv, tmp_path):
+    """A run designs with scipy's Riccati solvers on the numpy-only linear model: python-control
+    and filterpy (and what they pull in) stay off its import path."""
+    assert modules_after(argv, tmp_path) == []

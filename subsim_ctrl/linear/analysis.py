@@ -1,5 +1,6 @@
 """Stability analysis a designer expects: modes, stability indices, neutral point,
-critical speed, controllability and observability of the depth loop.
+critical speed, controllability and observability of the depth loop (numpy only; either
+form of a linear model, ``LinearMatrices`` or ``LinearModel``).
 
 Definitions (primes: nondimensional on L and u; Gertler & Hagen axes):
 
@@ -20,7 +21,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
 
 
@@ -138,10 +138,26 @@ def steady_depth_rate_gain(lin, plane: str = "delta_s") -> float:
     S = vert.states
     keep = [S.index(n) for n in ("w", "q", "theta")]
     A = np.asarray(vert.A)[np.ix_(keep, keep)]
-    B = np.asarray(vert.ss.B)[keep, vert.inputs.index(plane)]
+    B = np.asarray(vert.B)[keep, vert.inputs.index(plane)]
     x_ss = np.linalg.solve(A, -B)
     zdot_row = np.asarray(vert.A)[S.index("z"), keep]
     return float(zdot_row @ x_ss)
+
+
+def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """[B, A B, ..., A^(n-1) B], (n, n m), built by repeated products (as ``control.ctrb``)."""
+    blocks = [np.asarray(B, dtype=float)]
+    for _ in range(A.shape[0] - 1):
+        blocks.append(A @ blocks[-1])
+    return np.hstack(blocks)
+
+
+def observability_matrix(A: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """[C; C A; ...; C A^(n-1)], (n p, n), built by repeated products (as ``control.obsv``)."""
+    blocks = [np.asarray(C, dtype=float)]
+    for _ in range(A.shape[0] - 1):
+        blocks.append(blocks[-1] @ A)
+    return np.vstack(blocks)
 
 
 @dataclass(frozen=True)
@@ -163,10 +179,10 @@ def depth_loop_structure(lin, sensors=("depth_gauge", "pitch", "q"),
     vert = lin.vertical()
     S, I, O = vert.states, vert.inputs, vert.outputs
     A = np.asarray(vert.A)
-    B = np.asarray(vert.ss.B)[:, [I.index(n) for n in inputs]]
-    C = np.asarray(vert.ss.C)[[O.index(n) for n in sensors], :]
-    Wc = ct.ctrb(A, B)
-    Wo = ct.obsv(A, C)
+    B = np.asarray(vert.B)[:, [I.index(n) for n in inputs]]
+    C = np.asarray(vert.C)[[O.index(n) for n in sensors], :]
+    Wc = controllability_matrix(A, B)
+    Wo = observability_matrix(A, C)
     n = len(S)
 
     def rank_and_sv(M):

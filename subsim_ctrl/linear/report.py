@@ -55,7 +55,7 @@ def linear_report(lin) -> str:
     """Eigenvalues with time constants and damping, stability indices, critical speeds, structure."""
     boat = lin.boat
     idx = analysis.stability_indices(boat)
-    lines = [f"linear model {lin.ss.name}: {len(lin.states)} states, inputs {', '.join(lin.inputs)}",
+    lines = [f"linear model {lin.name}: {len(lin.states)} states, inputs {', '.join(lin.inputs)}",
              "", "modes (full model)"]
     lines += ["  " + m.describe() for m in analysis.modes(lin)]
     for plane, sub in (("vertical", lin.vertical()), ("horizontal", lin.horizontal())):

@@ -13,13 +13,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from ..integrators import simulate_rk4
 from ..layout import INPUT_INDEX
 from ..model.outputs import OUTPUTS, outputs
-
-
+from .discrete import zoh
 
 
 @dataclass(frozen=True)
@@ -38,14 +36,9 @@ class ValidityResult:
 
 def linear_step_response(lin, input_name: str, amplitude: float, t: np.ndarray) -> np.ndarray:
     """Deviation outputs (n, 16) of the linear model for a step held from t = 0 (ZOH exact)."""
-    A, B, C, D = (np.asarray(m) for m in (lin.ss.A, lin.ss.B, lin.ss.C, lin.ss.D))
-    dt = t[1] - t[0]
+    A, B, C, D = (np.asarray(m) for m in (lin.A, lin.B, lin.C, lin.D))
+    Ad, Bd = zoh(A, B, t[1] - t[0])
     n, m = A.shape[0], B.shape[1]
-    big = np.zeros((n + m, n + m))
-    big[:n, :n] = A
-    big[:n, n:] = B
-    E = scipy.linalg.expm(big * dt)
-    Ad, Bd = E[:n, :n], E[:n, n:]
     du = np.zeros(m)
     du[lin.inputs.index(input_name)] = amplitude
     x = np.zeros(n)
@@ -101,6 +94,3 @@ def check_linear_validity(model, lin, input_name: str = "delta_s",
         results.append(ValidityResult(input_name=input_name, amplitude=a, relative_error=errors,
                                       peak_response=peaks))
     return results
-
-
-

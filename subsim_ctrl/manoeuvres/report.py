@@ -22,10 +22,14 @@ def label(name: str) -> str:
 def study_table(study) -> str:
     if study.name == "sternplane-jam-recovery":
         table = study.data["table"]
+        from ..simulation.metrics import LABELS
+
         cols = ("max_depth_m", "depth_excursion_m", "pitch_abs_max_deg", "time_to_arrest_s", "envelope_kept")
-        lines = [f"{'recovery':<28}" + "".join(f"{c:>20}" for c in cols)]
+        heads = [LABELS[c][0] if c in LABELS else label(c) for c in cols]
+        w = max(map(len, heads)) + 2
+        lines = [f"{'recovery measures':<28}" + "".join(f"{h:>{w}}" for h in heads)]
         for combo, m in table.items():
-            lines.append(f"{combo:<28}" + "".join(f"{_fmt(m.get(c)):>20}" for c in cols))
+            lines.append(f"{combo:<28}" + "".join(f"{_fmt(m.get(c, math.nan)):>{w}}" for c in cols))
         return "\n".join(lines)
     if study.name == "load-supportability":
         d = study.data

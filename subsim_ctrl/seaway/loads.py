@@ -101,7 +101,7 @@ _FASTMATH = {"contract", "nsz"}     # no "reassoc": see LANES
 LANES = 16
 
 
-@numba.njit(inline="always")
+@numba.njit(inline="always", cache=True)
 def padded(m: int) -> int:
     """Components m rounded up to whole lanes."""
     return -(-m // LANES) * LANES

@@ -19,25 +19,14 @@ Definitions (times t >= ``warmup`` unless stated):
 
 from __future__ import annotations
 
-import functools
 import math
 
+import numba
 import numpy as np
-import scipy.signal
+
+from .lowpass import lowpass
 
 RATE_LIMIT_SHARE = 0.95
-
-
-@functools.lru_cache(maxsize=64)
-def _butter(cutoff_hz: float, fs: float):
-    return scipy.signal.butter(2, cutoff_hz, fs=fs)
-
-
-def _lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
-    if len(x) < 16:
-        return x.copy()
-    b, a = _butter(float(cutoff_hz), round(1.0 / dt, 9))
-    return scipy.signal.filtfilt(b, a, x)
 
 
 def _onsets(flag: np.ndarray) -> np.ndarray:
@@ -46,8 +35,69 @@ def _onsets(flag: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.diff(np.concatenate([[0], f])) == 1)
 
 
+@numba.njit(cache=True)
+def _rms_max(x, i0):
+    """(RMS, max |x|) of x[i0:]."""
+    s = 0.0
+    peak = 0.0
+    for i in range(i0, x.shape[0]):
+        s += x[i] * x[i]
+        peak = max(peak, abs(x[i]))
+    return math.sqrt(s / (x.shape[0] - i0)), peak
+
+
+@numba.njit(cache=True)
+def _surface_stats(a, dt, i0, limit, share):
+    """(RMS of a, RMS of its rate, fraction of samples with |rate| >= share limit) over a[i0:]
+    (n >= 3); the rate by central differences, one-sided at the ends (as ``np.gradient``)."""
+    n = a.shape[0]
+    s = 0.0
+    s_rate = 0.0
+    at = 0
+    for i in range(i0, n):
+        if i == 0:
+            rate = (a[1] - a[0]) / dt
+        elif i == n - 1:
+            rate = (a[n - 1] - a[n - 2]) / dt
+        else:
+            rate = (a[i + 1] - a[i - 1]) / (2.0 * dt)
+        s += a[i] * a[i]
+        s_rate += rate * rate
+        if limit > 0.0 and abs(rate) >= share * limit:
+            at += 1
+    m = n - i0
+    return math.sqrt(s / m), math.sqrt(s_rate / m), at / m
+
+
+@numba.njit(cache=True)
+def _wrapped_rms(psi, order, i0):
+    """RMS of psi - order wrapped to (-pi, pi], over [i0:] [rad]."""
+    s = 0.0
+    for i in range(i0, psi.shape[0]):
+        d = psi[i] - order[i]
+        e = math.atan2(math.sin(d), math.cos(d))
+        s += e * e
+    return math.sqrt(s / (psi.shape[0] - i0))
+
+
+@numba.njit(cache=True)
+def _exposure_stats(e, i0, over):
+    """(mean, max, fraction > 0, fraction > over) of e[i0:]."""
+    s = 0.0
+    peak = -math.inf
+    above = 0
+    above_over = 0
+    for i in range(i0, e.shape[0]):
+        s += e[i]
+        peak = max(peak, e[i])
+        above += e[i] > 0.0
+        above_over += e[i] > over
+    m = e.shape[0] - i0
+    return s / m, peak, above / m, above_over / m
+
+
 def compute_metrics(t: np.ndarray, get, params: dict) -> dict:
-    """Metrics from the signals ``get(name) -> (n,)`` at times ``t`` [s].
+    """Metrics from the signals ``get(name) -> (n,)`` at times ``t`` [s] (ascending).
 
     ``params``: warmup, kind, rate limits (delta_s_rate ... [rad/s]), lf_cutoff_hz,
     over_exposure_m, event_time (emergencies), safe_depth, max_pitch [rad].
@@ -56,50 +106,47 @@ def compute_metrics(t: np.ndarray, get, params: dict) -> dict:
     if len(t) < 3:
         return m
     dt = float(t[1] - t[0])
-    warm = t >= params.get("warmup", 0.0)
-    if warm.sum() < 3:
-        warm = np.ones_like(t, dtype=bool)
-    z = get("z")
-    err = z - get("depth_order")
-    lf = _lowpass(err, dt, params.get("lf_cutoff_hz", 0.02))
-    m["depth_error_rms_m"] = float(np.sqrt(np.mean(err[warm] ** 2)))
-    m["depth_error_max_m"] = float(np.abs(err[warm]).max())
-    m["depth_error_lf_rms_m"] = float(np.sqrt(np.mean(lf[warm] ** 2)))
-    m["depth_error_lf_max_m"] = float(np.abs(lf[warm]).max())
-    theta = np.degrees(get("theta"))
-    m["pitch_rms_deg"] = float(np.sqrt(np.mean(theta[warm] ** 2)))
-    m["pitch_max_deg"] = float(np.abs(theta[warm]).max())
+    i0 = int(np.searchsorted(t, params.get("warmup", 0.0), side="left"))   # the first t >= warmup
+    if len(t) - i0 < 3:
+        i0 = 0
+
+    def series(name):
+        return np.ascontiguousarray(get(name), dtype=float)
+
+    z = series("z")
+    err = z - series("depth_order")
+    lf = lowpass(err, dt, params.get("lf_cutoff_hz", 0.02))
+    m["depth_error_rms_m"], m["depth_error_max_m"] = _rms_max(err, i0)
+    m["depth_error_lf_rms_m"], m["depth_error_lf_max_m"] = _rms_max(lf, i0)
+    theta = np.degrees(series("theta"))
+    m["pitch_rms_deg"], m["pitch_max_deg"] = _rms_max(theta, i0)
     for name in ("delta_s", "delta_b", "delta_r"):
-        a = get(name)
-        rate = np.gradient(a, dt)
-        m[f"{name}_rms_deg"] = float(np.degrees(np.sqrt(np.mean(a[warm] ** 2))))
-        m[f"{name}_rate_rms_deg_s"] = float(np.degrees(np.sqrt(np.mean(rate[warm] ** 2))))
-        limit = params.get(f"{name}_rate", 0.0)
-        at = np.abs(rate[warm]) >= RATE_LIMIT_SHARE * limit if limit > 0 else np.zeros(warm.sum(), bool)
-        m[f"{name}_at_rate_limit_percent"] = float(100.0 * at.mean())
-    heading_err = np.degrees(np.angle(np.exp(1j * (get("psi") - get("heading_order")))))
-    m["heading_error_rms_deg"] = float(np.sqrt(np.mean(heading_err[warm] ** 2)))
-    sail = get("sail_top_depth") + get("eta_sail")       # < 0: sail top above the local surface
+        rms, rate_rms, at = _surface_stats(series(name), dt, i0, params.get(f"{name}_rate", 0.0), RATE_LIMIT_SHARE)
+        m[f"{name}_rms_deg"] = math.degrees(rms)
+        m[f"{name}_rate_rms_deg_s"] = math.degrees(rate_rms)
+        m[f"{name}_at_rate_limit_percent"] = 100.0 * at
+    m["heading_error_rms_deg"] = math.degrees(_wrapped_rms(series("psi"), series("heading_order"), i0))
+    sail = series("sail_top_depth") + series("eta_sail")       # < 0: sail top above the local surface
     if np.all(np.isfinite(sail)):
         broach = _onsets(sail < 0)
         m["broach_events"] = int(len(broach))
         m["first_broach_s"] = float(t[broach[0]]) if len(broach) else math.nan
-    hull = get("hull_top_depth")
+    hull = series("hull_top_depth")
     if np.all(np.isfinite(hull)):
-        m["hull_broach_events"] = int(len(_onsets((hull + get("eta_hull")) < 0)))
-    exposure = get("mast_exposure")
+        m["hull_broach_events"] = int(len(_onsets((hull + series("eta_hull")) < 0)))
+    exposure = series("mast_exposure")
     if np.all(np.isfinite(exposure)):
-        e = exposure[warm]
-        m["mast_exposure_mean_m"] = float(e.mean())
-        m["mast_exposure_max_m"] = float(e.max())
-        m["mast_exposed_percent"] = float(100.0 * np.mean(e > 0))
-        m["mast_over_exposed_percent"] = float(100.0 * np.mean(e > params.get("over_exposure_m", 2.0)))
+        mean, peak, exposed, over = _exposure_stats(exposure, i0, params.get("over_exposure_m", 2.0))
+        m["mast_exposure_mean_m"] = mean
+        m["mast_exposure_max_m"] = peak
+        m["mast_exposed_percent"] = 100.0 * exposed
+        m["mast_over_exposed_percent"] = 100.0 * over
     event = params.get("event_time")
     if params.get("kind") == "emergency" and event is not None and math.isfinite(event):
         after = t >= event
         if after.any():
-            i0 = int(np.argmax(after))
-            z0 = z[i0]
+            i_event = int(np.argmax(after))
+            z0 = z[i_event]
             za = z[after]
             ideep = int(np.argmax(za))
             m["max_depth_m"] = float(za.max())

@@ -17,6 +17,14 @@ Tables and keys (SI unless the key says ``_deg`` or ``_kn``):
     [recovery]          measures (['rudder', 'back-emergency', 'blow']), delay (after the first jam)
     [envelope]          safe_depth [m], max_pitch_deg
     [propulsion]        communication_delay, reaction_delay, machinery_time_constant, max_rate
+
+Test-only: when the environment variable ``SUBSIM_TEST_MAX_DURATION`` (:data:`TEST_MAX_DURATION`)
+holds a number of seconds, every scenario read from a file (a built-in or a TOML file), and every
+copy made of one, runs at most that long, whatever the file, ``Scenario.replace`` or a
+``--duration`` flag says. It exists so that the README's command lines can be run as written in
+the test suite (tests/test_readme.py) in seconds; it is not a user setting, and figures from runs
+made with it are not the workbench's figures. Scenarios built directly (``Scenario(...)``, the
+manoeuvres' own) are not affected.
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import os
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -66,6 +75,24 @@ CHOICES = {
 }
 NAMED_RPM = ("full-ahead", "stop", "back-emergency")
 
+#: Test-only environment variable: the longest run [s] of a scenario read from a file (see the
+#: module docstring). Unset in normal use.
+TEST_MAX_DURATION = "SUBSIM_TEST_MAX_DURATION"
+
+
+def _test_max_duration() -> float | None:
+    """The test-only duration cap [s] from :data:`TEST_MAX_DURATION`, or None when it is unset."""
+    text = os.environ.get(TEST_MAX_DURATION, "").strip()
+    if not text:
+        return None
+    try:
+        cap = float(text)
+    except ValueError:
+        cap = math.nan
+    if not (math.isfinite(cap) and cap > 0):
+        raise ScenarioError(f"{TEST_MAX_DURATION}={text}: must be a positive number of seconds (test-only; unset it)")
+    return cap
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -106,6 +133,12 @@ class Scenario:
     max_pitch: float = math.radians(30.0)
     propulsion: dict = field(default_factory=dict)
     source: str = ""
+
+    def __post_init__(self):
+        # test-only (module docstring): a scenario from a file runs at most SUBSIM_TEST_MAX_DURATION s
+        cap = _test_max_duration() if self.source else None
+        if cap is not None and isinstance(self.duration, (int, float)) and self.duration > cap:
+            object.__setattr__(self, "duration", cap)
 
     @property
     def seaway_enabled(self) -> bool:

@@ -53,6 +53,26 @@ def test_filterpy_predict_update_matches_the_design_step(design):
     assert np.trace(state.P) < np.trace(design.P0)     # the covariance did propagate
 
 
+@pytest.mark.parametrize("sea_state, dt", [(5, 0.1), (3, 0.1), (6, 0.5)])
+def test_steady_state_gain_is_the_limit_of_the_filterpy_recursion(lin_pd, sea_state, dt):
+    """The DARE gain the steady-state filter steps with is where filterpy's own predict/update
+    recursion converges (5,000 steps; measured agreement 1.0e-10 of the largest gain at SS5,
+    the gain's pitch column being the sensitive one, and 2e-13 on the prior covariance)."""
+    steady = kd.design(lin_pd.vertical(), sea_state=sea_state, dt=dt, steady_state=True)
+    f = steady.filterpy()
+    for _ in range(5000):
+        f.predict()
+        f.update(np.zeros((len(kd.MEASUREMENTS), 1)))
+    K = steady.steady_state_gain()
+    assert K.shape == (len(kd.STATES), len(kd.MEASUREMENTS))
+    assert np.abs(K - f.K).max() < 3e-10 * np.abs(K).max()
+    np.testing.assert_allclose(np.linalg.inv(steady._SI), f.S, rtol=0, atol=1e-13 * np.abs(f.S).max())
+    _, P_prior = kd.kalman_gain(steady.F, steady.H, steady.Q, steady.R)
+    assert np.abs(P_prior - f.P_prior).max() < 1e-12 * np.abs(P_prior).max()
+    # the covariance-propagating design reports the same gain
+    assert np.array_equal(kd.design(lin_pd.vertical(), sea_state=sea_state, dt=dt).steady_state_gain(), K)
+
+
 def test_design_at_another_speed_warns_naming_both_speeds(lin_pd):
     trim_kn = lin_pd.trim.speed / KN
     other = round(trim_kn) + 2

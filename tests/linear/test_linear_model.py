@@ -1,4 +1,7 @@
-"""LinearModel is a control.StateSpace: python-control functions take it; reprs stay short."""
+"""LinearModel is a control.StateSpace: python-control functions take it; reprs stay short.
+
+LinearMatrices, the numpy-only record the runs design from, holds the same numbers and names.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ import numpy as np
 import pytest
 
 import subsim_ctrl as sc
+from controllers import course, depth, kalman_depth
 
 KN = 1852 / 3600
 
@@ -89,3 +93,54 @@ def test_trim_point_and_schedule_reprs_are_one_line(generic_model):
     assert "turning +0.50 deg/s" in repr(turn)
     sched = sc.linearize_over(generic_model, [6, 8], depth=18.0)
     assert repr(sched) == f"<Schedule {generic_model.boat.name}: 2 linear models at 6, 8 kn, 18 m>"
+
+
+@pytest.fixture(scope="module")
+def matrices8(generic_model, lin8):
+    return sc.linear_matrices(generic_model, lin8.trim)
+
+
+def test_linear_matrices_are_the_state_space_numbers_and_names(matrices8, lin8):
+    for a, b in ((matrices8, lin8), (matrices8.vertical(), lin8.vertical()),
+                 (matrices8.horizontal(roll=False), lin8.horizontal(roll=False))):
+        assert not isinstance(a, ct.StateSpace)
+        assert (a.states, a.inputs, a.outputs, a.name) == (b.states, b.inputs, b.outputs, b.name)
+        for key in "ABCD":
+            np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+            assert not getattr(a, key).flags.writeable
+        assert a.trim is b.trim and a.boat is b.boat and a.speed == b.speed
+        assert a.conditions() == b.conditions() and "8.0 kn" in repr(a) and "LinearMatrices" in str(a)
+        full = a.ss                                   # the python-control form, on demand
+        assert type(full) is sc.LinearModel and full.trim is a.trim
+        assert repr(full) == repr(b)
+        np.testing.assert_array_equal(full.A, a.A)
+        full.A[0, 0] += 1.0                           # a copy: the record stays as it was
+        assert a.A[0, 0] == b.A[0, 0]
+
+
+def test_linear_matrices_check_shapes_and_names(matrices8):
+    v = matrices8.vertical()
+    with pytest.raises(ValueError, match=r"B must have shape \(4, 2\)"):
+        sc.LinearMatrices(v.A, v.B[:, :1], v.C, v.D, v.states, v.inputs, v.outputs)
+    with pytest.raises(KeyError, match="not in this linear model: zz"):
+        v.subsystem(("w", "zz"), ("delta_s",), ("depth",))
+
+
+def test_designs_from_either_form_are_identical(matrices8, lin8):
+    """The run path designs from LinearMatrices, users from LinearModel: same gains, bit for bit."""
+    for make, plane in ((depth.design_lqr, "vertical"), (depth.design_pid, "vertical"),
+                        (course.design_lqr, "horizontal"), (course.design_pid, "horizontal")):
+        a, b = make(getattr(matrices8, plane)()), make(getattr(lin8, plane)())
+        np.testing.assert_array_equal(a.linear_gain(), b.linear_gain())
+    ka = kalman_depth.design(matrices8.vertical(), sea_state=4, steady_state=True)
+    kb = kalman_depth.design(lin8.vertical(), sea_state=4, steady_state=True)
+    for key in ("F", "B", "H", "Q", "R", "_K"):
+        np.testing.assert_array_equal(getattr(ka, key), getattr(kb, key))
+
+
+def test_structure_matrices_are_python_controls(lin8):
+    from subsim_ctrl.linear.analysis import controllability_matrix, observability_matrix
+
+    vert = lin8.vertical()
+    np.testing.assert_array_equal(controllability_matrix(vert.A, vert.B), ct.ctrb(vert.A, vert.B))
+    np.testing.assert_array_equal(observability_matrix(vert.A, vert.C), ct.obsv(vert.A, vert.C))
