@@ -47,7 +47,8 @@ class PythonOnly:
         return getattr(self._design, name)
 
 
-def main() -> None:
+def main() -> dict:
+    """Print the table; returns the best wall [s] of each row."""
     scenario = load_scenario("periscope-depth")
     model = sc.build_model(sc.load_boat(scenario.boat))
     t0 = time.perf_counter()
@@ -86,6 +87,7 @@ def main() -> None:
     print(f"600 s periscope-depth run (generic, SS5, 6 kn, 16 m), best of {REPEATS}; design {design:.2f} s (once)")
     for name, wall in best.items():
         print(f"  {name:<14} {wall:6.3f} s  {wall / best['simulate']:5.2f} x simulate")
+    return best
 
 
 if __name__ == "__main__":

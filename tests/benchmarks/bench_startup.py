@@ -1,0 +1,79 @@
+"""Benchmark (not a test): what a user waits for, whole processes timed from the shell's side.
+
+Run:  .venv/bin/python tests/benchmarks/bench_startup.py     (part of ``make bench``)
+
+1. **The main job against the dependency floor.** The whole process of
+   ``subsim run periscope-depth`` (imports, trim, design, the 600 s run, metrics, the .rrd
+   and the summary) against ``python -c "import numpy, scipy.linalg, numba, rerun"``, the
+   least any process of this tool must pay. RUNS of each, taking turns in the same minute;
+   medians. Target (issue 17): main job <= 1.5 x the floor.
+2. **The first run after install against a warm one.** A fresh kernel cache (its own
+   ``NUMBA_CACHE_DIR``), filled by ``python -m subsim_ctrl.precompile`` as ``make`` does after
+   ``pip install``; then the first ``subsim run`` and a second one. And, for scale, the first
+   run with no precompile (every kernel compiled inside the run). Target: first <= 1.5 x warm.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+RUNS = 5
+BIN = Path(sys.executable).parent
+FLOOR = [sys.executable, "-c", "import numpy, scipy.linalg, numba, rerun"]
+
+
+def main_job(out: Path) -> list[str]:
+    return [str(BIN / "subsim"), "run", "periscope-depth", "--out", str(out), "--force", "--quiet"]
+
+
+def wall(argv: list[str], env: dict | None = None) -> float:
+    """Wall time [s] of one whole process (output discarded; a failure raises)."""
+    t0 = time.perf_counter()
+    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def against_floor(work: Path) -> dict:
+    wall(main_job(work / "pd.rrd"))                        # warm the file cache
+    job, floor = [], []
+    for _ in range(RUNS):
+        job.append(wall(main_job(work / "pd.rrd")))
+        floor.append(wall(FLOOR))
+    return {"job": statistics.median(job), "floor": statistics.median(floor)}
+
+
+def first_run(work: Path) -> dict:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(work / "fresh-cache"))
+    figures = {"precompile": wall([sys.executable, "-m", "subsim_ctrl.precompile"], env)}
+    figures["first"] = wall(main_job(work / "first.rrd"), env)
+    figures["warm"] = statistics.median(wall(main_job(work / "warm.rrd"), env) for _ in range(3))
+    env_cold = dict(os.environ, NUMBA_CACHE_DIR=str(work / "cold-cache"))
+    figures["cold"] = wall(main_job(work / "cold.rrd"), env_cold)
+    return figures
+
+
+def main() -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        floor = against_floor(work)
+        first = first_run(work)
+    print("4. start-up: whole processes, as a user waits for them")
+    print(f"   {'main job, subsim run periscope-depth (median of ' + str(RUNS) + ')':<62} {floor['job']:6.2f} s")
+    print(f"   {'dependency floor, import numpy, scipy.linalg, numba, rerun':<62} {floor['floor']:6.2f} s")
+    print(f"   {'ratio, main job / floor':<62} {floor['job'] / floor['floor']:6.2f}    (target <= 1.5)")
+    print(f"   {'precompile into a fresh cache (the install step)':<62} {first['precompile']:6.1f} s")
+    print(f"   {'first run after it':<62} {first['first']:6.2f} s")
+    print(f"   {'warm run (median of 3)':<62} {first['warm']:6.2f} s")
+    print(f"   {'ratio, first / warm':<62} {first['first'] / first['warm']:6.2f}    (target <= 1.5)")
+    print(f"   {'for scale: a first run with no precompile (compiles inside)':<62} {first['cold']:6.1f} s")
+    return {**floor, **first}
+
+
+if __name__ == "__main__":
+    main()
