@@ -53,6 +53,15 @@ class StateFeedbackLoops:
         return closed_loop_poles(A_aug, B_aug, self.linear_gain())
 
 
+def controller_ss(A_k, B_k, C_k, D_k, states, inputs, outputs, dt: float, discrete: bool, name: str):
+    """A controller (A_k, B_k, C_k, D_k) as a python-control ``StateSpace`` with named signals:
+    continuous, or discretised by zero-order hold at ``dt`` [s] (what the engine runs)."""
+    import control as ct
+
+    K = ct.ss(A_k, B_k, C_k, D_k, states=list(states), inputs=list(inputs), outputs=list(outputs), name=name)
+    return ct.c2d(K, dt, "zoh") if discrete else K
+
+
 def augmented(A, B, C_int):
     """Plant (A, B) with integrators xi' = C_int x appended: (A_aug, B_aug)."""
     n, m = B.shape
@@ -82,6 +91,32 @@ def loop_margins(A_aug, B_aug, K, input_names, omega=None) -> list[LoopMargins]:
         resp = L(1j * omega)
         Ms = float(np.max(np.abs(1.0 / (1.0 + np.asarray(resp).reshape(-1)))))
         out.append(LoopMargins(input_names[i], up, pm, down, wc, Ms))
+    return out
+
+
+def dynamic_loop_margins(A, B, A_k, B_k, C_k, D_k, input_names, omega=None) -> list[LoopMargins]:
+    """Margins of the plant (A, B) under a dynamic controller on its states, broken at each
+    plant input in turn (the others closed).
+
+    The controller is xk' = A_k xk + B_k x, u = C_k xk + D_k x (u the plant inputs themselves);
+    with input i driven by v and the others closed, the return ratio is L = -u_i / v.
+    """
+    import control as ct
+
+    omega = np.logspace(-4, 1.5, 2000) if omega is None else omega
+    nk, m = A_k.shape[0], B.shape[1]
+    out = []
+    for i in range(m):
+        if not (np.any(C_k[i]) or np.any(D_k[i])):
+            continue
+        o = [j for j in range(m) if j != i]
+        A_o = np.block([[A + B[:, o] @ D_k[o], B[:, o] @ C_k[o]], [B_k, A_k]]) if nk else A + B[:, o] @ D_k[o]
+        B_o = np.vstack([B[:, [i]], np.zeros((nk, 1))])
+        C_o = -np.hstack([D_k[[i]], C_k[[i]]])
+        L = ct.ss(A_o, B_o, C_o, np.zeros((1, 1)))
+        up, down, pm, wc = _margins(L)
+        resp = np.asarray(L(1j * omega)).reshape(-1)
+        out.append(LoopMargins(input_names[i], up, pm, down, wc, float(np.max(np.abs(1.0 / (1.0 + resp))))))
     return out
 
 

@@ -28,6 +28,7 @@ from .arrays import absolute, clip, isnan, read_only, select
 from .limits import SurfaceLimits, surface_limits
 from .riccati import dlqr
 from subsim_ctrl.linear.discrete import zoh
+from subsim_ctrl.linear.linearize import HORIZONTAL_OUTPUTS
 from subsim_ctrl.signals import CourseMeasurement, CourseReference
 
 STATES = ("v", "r", "psi", "p", "phi")
@@ -36,6 +37,27 @@ STATES = ("v", "r", "psi", "p", "phi")
 def wrap(a):
     """Wrap angles [rad] to (-pi, pi] (floats or arrays)."""
     return -((-a + math.pi) % (2 * math.pi) - math.pi)
+
+
+def turned_reference(order, previous, turn_rate, dt: float):
+    """(reference heading [rad], its rate [rad/s]): the reference turns toward the heading
+    ``order`` at ``turn_rate`` [rad/s] (at once for turn_rate <= 0), sampled every ``dt`` [s];
+    it starts at the first order (``previous`` nan). Floats or arrays (a stacked batch)."""
+    start = isnan(previous) | (turn_rate <= 0)
+    base = select(start, order, previous)
+    step = clip(wrap(order - base), -turn_rate * dt, turn_rate * dt)
+    return select(start, order, wrap(base + step)), select(start, 0.0, step / dt)
+
+
+def reference_path(orders, turn_rate: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(reference heading (k,) [rad], its rate (k,) [rad/s]) for heading orders (k,), one per
+    tick, through :func:`turned_reference` from rest."""
+    ref, rate = np.empty(len(orders)), np.empty(len(orders))
+    prev = math.nan
+    for i, order in enumerate(np.asarray(orders, dtype=float)):
+        ref[i], rate[i] = turned_reference(float(order), prev, turn_rate, dt)
+        prev = ref[i]
+    return ref, rate
 
 
 @dataclass(frozen=True)
@@ -101,11 +123,11 @@ class CourseAutopilot(analysis.StateFeedbackLoops):
 
     def _reference(self, state: CourseAutopilotState, order):
         """(reference heading, reference yaw rate): a new order is turned to at ``turn_rate``."""
-        prev = state.reference
-        start = isnan(prev) | (self.turn_rate <= 0)
-        base = select(start, order, prev)
-        step = clip(wrap(order - base), -self.turn_rate * self.dt, self.turn_rate * self.dt)
-        return select(start, order, wrap(base + step)), select(start, 0.0, step / self.dt)
+        return turned_reference(order, state.reference, self.turn_rate, self.dt)
+
+    def reference_path(self, orders) -> tuple[np.ndarray, np.ndarray]:
+        """(reference heading [rad], its rate [rad/s]) for heading orders (k,), one per tick."""
+        return reference_path(orders, self.turn_rate, self.dt)
 
     def step(self, state: CourseAutopilotState, measurement: CourseMeasurement,
              reference: CourseReference):
@@ -139,6 +161,24 @@ class CourseAutopilot(analysis.StateFeedbackLoops):
     def linear_gain(self) -> np.ndarray:
         """K (1, 6) on [v, r, psi_err, p, phi, int e]."""
         return np.array([[0.0, self.k_d, self.k_p, 0.0, 0.0, self.k_i]])
+
+    def lti(self, discrete: bool = False):
+        """The linear controller as a python-control ``StateSpace``, at the design trim point.
+
+        Inputs are the outputs of ``lin.horizontal()`` (``HORIZONTAL_OUTPUTS``: heading, v, r,
+        psi, p, phi; the gains on r and psi), the output the rudder deviation delta_r [rad]
+        itself, one state: the heading-error integral [rad s]. So the designed loop is
+        ``ct.feedback(lin.horizontal(), ap.lti(), sign=1)``, whose poles are
+        :meth:`closed_loop_poles`. Unsaturated, on a steady course (no turning reference, so no
+        yaw-rate feedforward). ``discrete``: zero-order hold at ``dt`` instead of continuous.
+        """
+        K = self.linear_gain()
+        B_k = np.zeros((1, len(HORIZONTAL_OUTPUTS)))
+        B_k[0, HORIZONTAL_OUTPUTS.index("psi")] = 1.0
+        D_k = np.zeros((1, len(HORIZONTAL_OUTPUTS)))
+        D_k[0, [HORIZONTAL_OUTPUTS.index(n) for n in STATES]] = -K[0, :5]
+        return analysis.controller_ss(np.zeros((1, 1)), B_k, -K[:, 5:], D_k, ("heading_error_integral",),
+                                      HORIZONTAL_OUTPUTS, ("delta_r",), self.dt, discrete, f"course_{self.name}")
 
     _tracked = STATES.index("psi")
     _input_names = ("delta_r",)

@@ -38,6 +38,7 @@ from .arrays import absolute, clip, isnan, matvec, read_only, select, sin, stack
 from .limits import SurfaceLimits, surface_limits
 from .riccati import dlqr
 from subsim_ctrl.linear.discrete import zoh
+from subsim_ctrl.linear.linearize import VERTICAL_OUTPUTS
 from subsim_ctrl.signals import DepthMeasurement, DepthReference, PlaneCommand
 
 STATES = ("w", "q", "z", "theta")
@@ -54,6 +55,26 @@ class DepthAutopilotState:
     delta_b: float = 0.0
     reference: float = math.nan
 
+
+
+def filtered_order(order, previous, dt: float, tau):
+    """The depth order [m] through the first-order reference filter of time constant ``tau`` [s]
+    (none for tau <= 0), sampled every ``dt`` [s]; it starts at the first order (``previous``
+    nan). Floats or arrays (a stacked batch)."""
+    a = select(tau > 0, clip(dt / (tau + 1e-300), 0.0, 1.0), 1.0)
+    filtered = previous + a * (order - previous)
+    return select(isnan(previous), order, filtered)
+
+
+def reference_path(orders, dt: float, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """(reference (k,) [m], its rate (k,) [m/s]): a sequence of depth orders, one per tick,
+    through :func:`filtered_order` from rest."""
+    ref = np.empty(len(orders))
+    prev = math.nan
+    for i, order in enumerate(np.asarray(orders, dtype=float)):
+        prev = ref[i] = filtered_order(float(order), prev, dt, tau)
+    rate = np.concatenate([[0.0], np.diff(ref) / dt])
+    return ref, rate
 
 
 def _has_bow_planes(vert) -> bool:
@@ -98,11 +119,11 @@ class _Common(analysis.StateFeedbackLoops):
 
     def _reference(self, state: DepthAutopilotState, reference: DepthReference):
         """The depth order after the first-order reference filter (starts at the first order)."""
-        tau = self.reference_time_constant
-        a = select(tau > 0, clip(self.dt / (tau + 1e-300), 0.0, 1.0), 1.0)
-        prev = state.reference
-        filtered = prev + a * (reference.depth - prev)
-        return select(isnan(prev), reference.depth, filtered)
+        return filtered_order(reference.depth, state.reference, self.dt, self.reference_time_constant)
+
+    def reference_path(self, orders) -> tuple[np.ndarray, np.ndarray]:
+        """(reference [m], its rate [m/s]) the autopilot tracks for depth orders (k,), one per tick."""
+        return reference_path(orders, self.dt, self.reference_time_constant)
 
     def _finish(self, state: DepthAutopilotState, ds, db, error, reference):
         """Apply limits, update the integral with anti-windup (frozen while a plane is at its limit).
@@ -149,6 +170,33 @@ class _Common(analysis.StateFeedbackLoops):
         out = np.zeros(n + 1)
         out[iz] = 1.0
         return analysis.reference_step(A_ext, B_ext, K_ext, out, ref_row, size, INPUTS, t_end)
+
+    def lti(self, discrete: bool = False):
+        """The linear controller as a python-control ``StateSpace``, at the design trim point.
+
+        Inputs are the outputs of ``lin.vertical()`` (``VERTICAL_OUTPUTS``: depth, pitch,
+        depth_gauge, w, q, z, theta; deviations from the trim, the gains on the state channels
+        w, q, z, theta), outputs the plane deviations delta_s, delta_b [rad] themselves (not
+        their negatives), one state: the depth-error integral [m s]. So the designed loop is
+        ``ct.feedback(lin.vertical(), ap.lti(), sign=1)``, whose poles are
+        :meth:`closed_loop_poles`. Unsaturated, without the reference filter (regulation about
+        the ordered depth), the pitch-order limit, or the heave-bias feedforward (it acts on an
+        estimated disturbance, no plant output).
+
+        Parameters
+        ----------
+        discrete : bool
+            False: continuous time (the integral as 1/s, as the report's poles and margins);
+            True: discretised by zero-order hold at ``dt`` (the arithmetic the engine runs).
+        """
+        K = self.linear_gain()
+        cols = [VERTICAL_OUTPUTS.index(n) for n in STATES]
+        B_k = np.zeros((1, len(VERTICAL_OUTPUTS)))
+        B_k[0, VERTICAL_OUTPUTS.index("z")] = 1.0
+        D_k = np.zeros((len(INPUTS), len(VERTICAL_OUTPUTS)))
+        D_k[:, cols] = -K[:, :4]
+        return analysis.controller_ss(np.zeros((1, 1)), B_k, -K[:, 4:], D_k, ("depth_error_integral",),
+                                      VERTICAL_OUTPUTS, INPUTS, self.dt, discrete, f"depth_{self.name}")
 
     def report(self) -> str:
         """Gains, closed-loop poles, margins per loop, 2 m step and plane demand."""
@@ -411,6 +459,10 @@ class ScheduledDepthAutopilot:
 
     def step(self, state, measurement: DepthMeasurement, reference: DepthReference):
         return self.select(measurement.speed).step(state, measurement, reference)
+
+    def lti(self, speed: float, discrete: bool = False):
+        """The linear controller (:meth:`LQRDepthAutopilot.lti`) of the design nearest ``speed`` [m/s]."""
+        return self.select(speed).lti(discrete)
 
     def report(self) -> str:
         return "\n\n".join(a.report() for a in self.autopilots)

@@ -221,6 +221,29 @@ class KalmanDepthEstimator:
         """Kalman gain K (9, 3) the covariance recursion converges to (discrete Riccati equation)."""
         return np.array(self._K) if self._K is not None else kalman_gain(self.F, self.H, self.Q, self.R)[0]
 
+    def lti(self):
+        """The filter as a discrete python-control ``StateSpace`` (dt = the filter period), with
+        the steady-state gain K (the limit of the covariance recursion, which :meth:`step`
+        propagates unless ``steady_state``).
+
+        Inputs (deviations from the trim): ``depth_gauge`` [m] (the gauge reading), ``theta``
+        [rad], ``q`` [rad/s], ``delta_s``, ``delta_b`` [rad] (the planes' angles at the reading);
+        outputs the posterior estimate of every state, ``w_hat`` ... ``xi_t_dot_hat``
+        (``STATES``), so that ``w_hat, q_hat, z_hat, theta_hat`` feed an autopilot's ``w, q, z,
+        theta``. One step: x = (I - K H)(F x_prev + B u) + K y, the state being the last
+        posterior (so C = A and D = B).
+        """
+        import control as ct
+
+        K = self.steady_state_gain()
+        n = len(STATES)
+        IKH = np.eye(n) - K @ self.H
+        A = IKH @ self.F
+        B = np.hstack([K, IKH @ self.B])
+        return ct.ss(A, B, A, B, self.dt, states=[f"{s}_prev" for s in STATES],
+                     inputs=["depth_gauge", "theta", "q", "delta_s", "delta_b"],
+                     outputs=[f"{s}_hat" for s in STATES], name="kalman_depth")
+
     def depth_response(self, omega) -> np.ndarray:
         """|depth estimate / gauge reading| at frequencies omega [rad/s] (steady-state filter)."""
         K = self.steady_state_gain()
@@ -446,6 +469,37 @@ class NotchFilter:
         state = np.full((n, 14), math.nan)
         state[:, 13] = 0.0
         return cs.ControllerKernel(cs.NOTCH, np.array(rows, dtype=float), state)
+
+    def lti(self, theta0: float = 0.0):
+        """The filter as a discrete python-control ``StateSpace`` (dt = the filter period).
+
+        Inputs (deviations from the trim): ``depth_gauge`` [m] (the gauge reading), ``theta``
+        [rad], ``q`` [rad/s]; outputs ``depth_hat`` [m], ``depth_rate_hat`` [m/s], ``theta_hat``
+        [rad], ``q_hat`` [rad/s]. Each reading goes through the notch (none when disabled); the
+        gauge's lever arm, depth = gauge + x_g sin(theta) - z_g cos(theta), is linearised about
+        the pitch ``theta0`` [rad]; the depth rate is the filtered difference
+        (a / dt)(z - 1) / (z - (1 - a)), a = dt / (rate_time_constant + dt).
+        """
+        import control as ct
+
+        dt = self.dt
+
+        def notch(name, out):
+            if not self.enabled:
+                return ct.ss([], [], [], [[1.0]], dt, inputs=[name], outputs=[out])
+            b, a = _biquad(self.omega0, self.zeta, dt)
+            return ct.ss(ct.tf(b, a, dt), inputs=[name], outputs=[out], name=f"notch_{name}")
+
+        lever = self.gauge_x * math.cos(theta0) + self.gauge_z * math.sin(theta0)
+        a = dt / (self.rate_time_constant + dt)
+        parts = [notch("depth_gauge", "gauge_notched"), notch("theta", "theta_hat"), notch("q", "q_hat"),
+                 ct.ss([], [], [], [[1.0, lever]], dt, inputs=["gauge_notched", "theta_hat"], outputs=["depth_hat"]),
+                 ct.ss(ct.tf([a / dt, -a / dt], [1.0, -(1.0 - a)], dt), inputs=["depth_hat"],
+                       outputs=["depth_rate_hat"], name="depth_rate")]
+        inputs, outputs = ["depth_gauge", "theta", "q"], ["depth_hat", "depth_rate_hat", "theta_hat", "q_hat"]
+        loop = ct.interconnect(parts, inplist=inputs, outlist=outputs)
+        return ct.ss(loop.A, loop.B, loop.C, loop.D, dt, inputs=inputs, outputs=outputs,
+                     name="notch" if self.enabled else "no_filter")
 
     def depth_response(self, omega) -> np.ndarray:
         """|h(j w)| of the notch (1 when disabled)."""

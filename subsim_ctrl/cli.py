@@ -164,7 +164,7 @@ def _cmd_design(args) -> int:
     if args.plots:                                              # before the design, not after
         folder = check_folder(args.plots, "--plots")
         for stem in (f"depth-{args.depth_autopilot}-bode", f"course-{args.course_autopilot}-bode",
-                     f"depth-{args.depth_autopilot}-step"):
+                     f"depth-{args.depth_autopilot}-step") + (("check-depth", "check-course") if args.check else ()):
             check_output(folder / f"{stem}.png", suffix=".png", force=args.force, flag="--plots")
     model = build_model(boat)
     lin = linearize(model, trim(model, args.speed_kn, args.depth))
@@ -186,12 +186,36 @@ def _cmd_design(args) -> int:
     if args.plots:
         from controllers.plots import save_design_plots, save_step_plot
 
-        paths = save_design_plots(ap, depth.INPUTS, folder, f"depth-{ap.name}", model=vert)
-        paths += save_design_plots(cp, ("delta_r",), folder, f"course-{cp.name}", model=horiz)
-        paths.append(save_step_plot(ap.depth_step(2.0), depth.INPUTS, folder, f"depth-{ap.name}",
+        # files named by the options (the names checked above), not by the designs' own names
+        depth_stem, course_stem = f"depth-{args.depth_autopilot}", f"course-{args.course_autopilot}"
+        paths = save_design_plots(ap, depth.INPUTS, folder, depth_stem, model=vert)
+        paths += save_design_plots(cp, ("delta_r",), folder, course_stem, model=horiz)
+        paths.append(save_step_plot(ap.depth_step(2.0), depth.INPUTS, folder, depth_stem,
                                     "depth change [m]", model=vert, autopilot=ap))
+    if args.check:
+        paths = (paths if args.plots else []) + _design_check(model, lin, ap, cp, kf, folder if args.plots else None)
+    if args.plots:
         print("plots: " + ", ".join(str(p) for p in paths))
     return 0
+
+
+def _design_check(model, lin, ap, cp, kf, folder) -> list:
+    """``subsim design --check``: each designed autopilot's linear loop against the engine in calm
+    water, the step grown until the two part (:mod:`.linear.check`); the plots' paths."""
+    from .linear.check import linear_range, save_check_plot
+    from .simulation.simulator import Controllers
+
+    # the estimator as the runs use it: with the steady-state gain its covariance converges to
+    est = dataclasses.replace(kf, steady_state=True) if hasattr(kf, "steady_state") else kf
+    controllers = Controllers(depth=ap, course=cp, estimator=est, trim=lin.trim)
+    paths = []
+    for plane in ("depth", "course"):
+        result = linear_range(model, controllers, lin, plane)
+        print(result.report())
+        print()
+        if folder is not None:
+            paths.append(save_check_plot(result, folder))
+    return paths
 
 
 class _Progress:
@@ -839,6 +863,12 @@ def build_parser() -> argparse.ArgumentParser:
                    default=Scenario.course_autopilot)
     p.add_argument("--estimator", choices=CHOICES["estimator"], default=Scenario.estimator)
     p.add_argument("--rate-hz", type=float, default=10.0)
+    from .linear.check import THRESHOLD
+
+    p.add_argument("--check", action="store_true",
+                   help="also run a depth step and a course change through the linear loop and the nonlinear "
+                        f"engine (calm water), growing them until the two part by {100 * THRESHOLD:g} %% of the "
+                        "step: the linear design's range (with --plots: check-depth.png, check-course.png)")
     p.add_argument("--plots", default=None, metavar="DIR", help="folder for Bode and step PNGs")
     p.add_argument("--force", action="store_true", help="overwrite the PNGs in --plots if they exist")
     p.set_defaults(func=_cmd_design)

@@ -230,3 +230,13 @@ def test_campaign_header_states_boat_speed_depth_and_sea(tmp_path, capsys):
     assert head in capsys.readouterr().out
     assert main(["review", str(folder)]) == 0
     assert capsys.readouterr().out.startswith(head)
+
+
+def test_design_plot_files_are_named_by_the_options_and_never_overwritten_silently(tmp_path, capsys):
+    argv = ["design", "--speed-kn", "8", "--depth-autopilot", "pid", "--plots", str(tmp_path)]
+    assert main(argv) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["course-pid-bode.png", "depth-pid-bode.png",
+                                                             "depth-pid-step.png"]
+    capsys.readouterr()
+    assert main(argv) == 2
+    assert "depth-pid-bode.png: exists; use --force" in capsys.readouterr().err

@@ -77,3 +77,18 @@ def test_own_geometry_goes_through_estimate_trim_design_and_run(tmp_path, capsys
     assert r.metadata["status"] == "ok" and r.metrics["broach_events"] == 0
     assert r.metrics["depth_error_lf_rms_m"] < 1.0
     assert "my_boat, SS4" in capsys.readouterr().out
+
+
+def test_own_lti_autopilot(tmp_path, capsys):
+    """A hand-made python-control depth autopilot beside the built-in LQR at periscope depth in SS5."""
+    out = load("own_lti_autopilot").main(str(tmp_path))
+    own, lqr = out["metrics"]["own"], out["metrics"]["lqr"]
+    assert out["autopilot"].order == 5 and out["autopilot"].method == "tustin"
+    assert all(p.exists() for p in out["logs"].values())
+    assert own["depth_error_rms_m"] < 1.2 * lqr["depth_error_rms_m"]          # 0.424 against 0.427 m
+    assert own["delta_s_rate_rms_deg_s"] < lqr["delta_s_rate_rms_deg_s"]      # 0.21 against 0.82 deg/s
+    assert own["broach_events"] == 0
+    (a, b) = out["review"].values()
+    assert a["depth_error_rms_m"] == pytest.approx(own["depth_error_rms_m"])
+    text = capsys.readouterr().out
+    assert "--against" in text and "difference" in text and "lqr+observer" in text

@@ -3,10 +3,11 @@
 The engine knows a few controller structures, each a linear filter with saturations and
 anti-windup: a steady-state Kalman depth estimator, a notch (or no) filter, an LQR depth
 autopilot with integral action and bias feedforward, a successive-loop (PID) depth autopilot,
-and a heading PID with a turn-rate-limited reference. The design side (``controllers``) fills
-their parameters: a design's ``kernel(n)`` returns a :class:`ControllerKernel` with the
-structure's code, its parameters flattened into one row per case, and the initial run-time
-state. The engine then steps case b at every controller tick inside compiled code.
+a heading PID with a turn-rate-limited reference, and a general linear state-space controller
+for depth and for course (a python-control design, ``controllers.from_lti``). The design side
+(``controllers``) fills their parameters: a design's ``kernel(n)`` returns a
+:class:`ControllerKernel` with the structure's code, its parameters flattened into one row per
+case, and the initial run-time state. The engine then steps case b at every controller tick inside compiled code.
 
 The arithmetic is that of the designs' own ``step`` methods written out for one case; those
 stay the reference, for users and for any controller without a kernel (the engine ticks those
@@ -19,6 +20,16 @@ Step signatures (``b`` the case; ``par`` (n, P) and ``state`` (n, S) float64):
   when not estimated);
 * depth autopilot: ``(par, b, state, meas (6,), depth_order, out)``, out (2,) = delta_s, delta_b;
 * course autopilot: ``(par, b, state, psi, r, speed, heading_order, out)``, out (1,) = delta_r.
+
+The general linear controllers (``LTI_DEPTH``, ``LTI_COURSE``) carry their matrices in the
+parameter row: a head of scalars, then the LTI block ``n`` (the controller's order, as a float),
+A (n x n), B (n x m), C (k x n), D (k x m) and the back-calculation gain L (n x k), each
+row-major; m measurements and k surfaces are 4 and 2 for depth, 2 and 1 for course. Per tick,
+with the measurement vector m and the controller state x:
+
+    u = C x + D m                        (surface deviations from trim, before limits)
+    u_lim = the surface angle and rate limits applied to trim + u, minus trim
+    x <- A x + B m + L (u_lim - u)       (back-calculation: no change while nothing saturates)
 """
 
 from __future__ import annotations
@@ -32,8 +43,8 @@ import numpy as np
 #: Structure codes.
 NONE = 0
 KALMAN_STEADY, NOTCH = 1, 2                 # estimators
-LQR_DEPTH, SUCCESSIVE_DEPTH = 1, 2          # depth autopilots
-HEADING_PID = 1                             # course autopilots
+LQR_DEPTH, SUCCESSIVE_DEPTH, LTI_DEPTH = 1, 2, 3       # depth autopilots
+HEADING_PID, LTI_COURSE = 1, 2                        # course autopilots
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,12 +201,17 @@ _NC = len(DEPTH_COMMON)
 
 
 @numba.njit(cache=True)
-def _depth_reference(p, s, order):
-    """The depth order through the first-order reference filter (starts at the first order)."""
-    tau = p[9]
-    a = _clip(p[3] / (tau + 1e-300), 0.0, 1.0) if tau > 0 else 1.0
-    prev = s[3]
+def _first_order(order, prev, dt, tau):
+    """The depth order through the first-order reference filter of time constant tau [s]
+    (none for tau <= 0); starts at the first order (prev nan)."""
+    a = _clip(dt / (tau + 1e-300), 0.0, 1.0) if tau > 0 else 1.0
     return order if math.isnan(prev) else prev + a * (order - prev)
+
+
+@numba.njit(cache=True)
+def _depth_reference(p, s, order):
+    """The depth order through the common parameters' reference filter (s[3]: the last one)."""
+    return _first_order(order, s[3], p[3], p[9])
 
 
 @numba.njit(cache=True)
@@ -249,6 +265,89 @@ def successive_depth_step(par, b, state, meas, order, out):
     _depth_finish(p, s, ds, db, error, ref, out)
 
 
+# --- general linear controllers (from_lti) -----------------------------------------------------
+@numba.njit(cache=True)
+def _lti_offsets(p, o, nm, k):
+    """(n, A, B, C, D, L): the order and where each matrix of the LTI block at offset o starts."""
+    n = int(p[o])
+    a = o + 1
+    b = a + n * n
+    c = b + n * nm
+    d = c + k * n
+    return n, a, b, c, d, d + k * nm
+
+
+@numba.njit(cache=True)
+def _lti_command(p, o, x, m, u):
+    """u (k,) = C x + D m for the LTI block at offset o of p (module docstring)."""
+    n, _, _, c, d, _ = _lti_offsets(p, o, m.shape[0], u.shape[0])
+    nm = m.shape[0]
+    for i in range(u.shape[0]):
+        acc = 0.0
+        for j in range(n):
+            acc += p[c + n * i + j] * x[j]
+        for j in range(nm):
+            acc += p[d + nm * i + j] * m[j]
+        u[i] = acc
+
+
+@numba.njit(cache=True)
+def _lti_advance(p, o, x, m, windup):
+    """x <- A x + B m + L windup, in place (windup (k,) = limited - unlimited command)."""
+    nm, k = m.shape[0], windup.shape[0]
+    n, a, b, _, _, el = _lti_offsets(p, o, nm, k)
+    new = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += p[a + n * i + j] * x[j]
+        for j in range(nm):
+            acc += p[b + nm * i + j] * m[j]
+        for j in range(k):
+            acc += p[el + k * i + j] * windup[j]
+        new[i] = acc
+    for i in range(n):
+        x[i] = new[i]
+
+
+#: Head of the LTI depth autopilot's parameters (then the LTI block), and of its run-time state
+#: (then the controller state x).
+LTI_DEPTH_HEAD = ("trim_delta_s", "trim_delta_b", "trim_theta", "dt", "stern_max", "stern_rate", "bow_max",
+                  "bow_rate", "reference_time_constant")
+LTI_DEPTH_STATE = ("delta_s", "delta_b", "reference")
+_LTI_DEPTH_O, _LTI_DEPTH_S = len(LTI_DEPTH_HEAD), len(LTI_DEPTH_STATE)
+
+
+@numba.njit(cache=True)
+def lti_depth_step(par, b, state, meas, order, out):
+    """A linear depth autopilot (``LTI_DEPTH_HEAD``, then the LTI block) on the measurements
+    m = (w, q, depth - filtered order, theta - trim theta); state (n, 3 + order)."""
+    p = par[b]
+    s = state[b]
+    dt = p[3]
+    ref = _first_order(order, s[2], dt, p[8])
+    m = np.empty(4)
+    m[0] = meas[1] + meas[4] * math.sin(meas[2])         # w, from z' = w cos(theta) - u sin(theta)
+    m[1] = meas[3]
+    m[2] = meas[0] - ref
+    m[3] = meas[2] - p[2]
+    u = np.empty(2)
+    o = _LTI_DEPTH_O
+    x = s[_LTI_DEPTH_S:]
+    _lti_command(p, o, x, m, u)
+    ds = _limit(p[0] + u[0], s[0], p[4], p[5], dt)
+    db = _limit(p[1] + u[1], s[1], p[6], p[7], dt)
+    windup = np.empty(2)
+    windup[0] = (ds - p[0]) - u[0]
+    windup[1] = (db - p[1]) - u[1]
+    _lti_advance(p, o, x, m, windup)
+    s[0] = ds
+    s[1] = db
+    s[2] = ref
+    out[0] = ds
+    out[1] = db
+
+
 @numba.njit(cache=True)
 def depth_step(kind, par, b, state, meas, order, out):
     """The depth-autopilot structure ``kind`` (NONE: out untouched)."""
@@ -256,6 +355,8 @@ def depth_step(kind, par, b, state, meas, order, out):
         lqr_depth_step(par, b, state, meas, order, out)
     elif kind == SUCCESSIVE_DEPTH:
         successive_depth_step(par, b, state, meas, order, out)
+    elif kind == LTI_DEPTH:
+        lti_depth_step(par, b, state, meas, order, out)
 
 
 # --- course autopilot -----------------------------------------------------------------------------
@@ -265,18 +366,23 @@ COURSE_PARAMS = 10
 
 
 @numba.njit(cache=True)
+def _heading_reference(order, prev, turn_rate, dt):
+    """(reference heading, its rate): the reference turns toward the order at ``turn_rate``
+    [rad/s] (at once for turn_rate <= 0); starts at the first order (prev nan)."""
+    if math.isnan(prev) or turn_rate <= 0:
+        return order, 0.0
+    step = _clip(_wrap(order - prev), -turn_rate * dt, turn_rate * dt)
+    return _wrap(prev + step), step / dt
+
+
+@numba.njit(cache=True)
 def heading_pid_step(par, b, state, psi, r, speed, order, out):
     """Heading PID with a turn-rate-limited reference; state (n, 3) = integral, last delta_r,
     reference heading."""
     p = par[b]
     s = state[b]
     dt = p[4]
-    prev = s[2]
-    if math.isnan(prev) or p[8] <= 0:
-        ref, ref_rate = order, 0.0
-    else:
-        step = _clip(_wrap(order - prev), -p[8] * dt, p[8] * dt)
-        ref, ref_rate = _wrap(prev + step), step / dt
+    ref, ref_rate = _heading_reference(order, s[2], p[8], dt)
     e = _wrap(psi - ref)
     cmd = p[3] + p[9] * ref_rate - (p[0] * e + p[1] * (r - ref_rate) + p[2] * s[0])
     limited = _limit(cmd, s[1], p[5], p[6], dt)
@@ -287,8 +393,43 @@ def heading_pid_step(par, b, state, psi, r, speed, order, out):
     out[0] = limited
 
 
+#: Head of the LTI course autopilot's parameters (then the LTI block), and of its run-time state
+#: (then the controller state x).
+LTI_COURSE_HEAD = ("trim_delta_r", "dt", "rudder_max", "rudder_rate", "turn_rate", "rate_feedforward")
+LTI_COURSE_STATE = ("delta_r", "reference")
+_LTI_COURSE_O, _LTI_COURSE_S = len(LTI_COURSE_HEAD), len(LTI_COURSE_STATE)
+
+
+@numba.njit(cache=True)
+def lti_course_step(par, b, state, psi, r, speed, order, out):
+    """A linear course autopilot (``LTI_COURSE_HEAD``, then the LTI block) on the measurements
+    m = (r - reference rate, wrap(psi - reference)), plus the rudder feedforward of the
+    reference's turn rate; state (n, 2 + order)."""
+    p = par[b]
+    s = state[b]
+    dt = p[1]
+    ref, ref_rate = _heading_reference(order, s[1], p[4], dt)
+    m = np.empty(2)
+    m[0] = r - ref_rate
+    m[1] = _wrap(psi - ref)
+    u = np.empty(1)
+    o = _LTI_COURSE_O
+    x = s[_LTI_COURSE_S:]
+    _lti_command(p, o, x, m, u)
+    u[0] += p[5] * ref_rate
+    limited = _limit(p[0] + u[0], s[0], p[2], p[3], dt)
+    windup = np.empty(1)
+    windup[0] = (limited - p[0]) - u[0]
+    _lti_advance(p, o, x, m, windup)
+    s[0] = limited
+    s[1] = ref
+    out[0] = limited
+
+
 @numba.njit(cache=True)
 def course_step(kind, par, b, state, psi, r, speed, order, out):
     """The course-autopilot structure ``kind`` (NONE: out untouched)."""
     if kind == HEADING_PID:
         heading_pid_step(par, b, state, psi, r, speed, order, out)
+    elif kind == LTI_COURSE:
+        lti_course_step(par, b, state, psi, r, speed, order, out)

@@ -134,3 +134,33 @@ def test_compiled_controller_steps_are_the_designs_own_steps(pd_model, pd_scenar
     fast, slow = simulate(pd_model, s, designed), simulate(pd_model, s, python)
     np.testing.assert_allclose(fast.data, slow.data, rtol=1e-9, atol=1e-9)
     assert fast.metrics["delta_s_rms_deg"] > 0.5             # the planes worked: a real comparison
+
+
+def _lti_twins(model, designed):
+    """The built-in autopilots' linear forms run as python-control controllers (controllers.from_lti)."""
+    from controllers.lti import from_lti
+    from subsim_ctrl.linear.linearize import linear_matrices
+
+    lin = linear_matrices(model, designed.trim)
+    return (from_lti(designed.depth.lti(), lin, dt=designed.depth.dt, method="tustin"),
+            from_lti(designed.course.lti(), lin, dt=designed.course.dt,
+                     rate_feedforward=float(designed.course.rate_feedforward)))
+
+
+@pytest.mark.parametrize("which", ["lti-depth", "lti-course", "both"])
+def test_compiled_lti_steps_are_their_python_steps(pd_model, pd_scenario, which):
+    """A from_lti autopilot beside a built-in (either way round) in sea state 5, where the planes
+    meet their rate limits and the back-calculation acts: compiled and Python ticks agree."""
+    s = pd_scenario.replace(duration=120.0, heading_orders=((30.0, math.radians(20.0)),))
+    designed = design_for(pd_model, s)
+    lti_depth, lti_course = _lti_twins(pd_model, designed)
+    mixed = dataclasses.replace(designed, depth=lti_depth if which != "lti-course" else designed.depth,
+                                course=lti_course if which != "lti-depth" else designed.course)
+    python = dataclasses.replace(mixed, depth=_PythonOnly(mixed.depth), course=_PythonOnly(mixed.course),
+                                 estimator=_PythonOnly(mixed.estimator))
+    fast, slow = simulate(pd_model, s, mixed), simulate(pd_model, s, python)
+    np.testing.assert_allclose(fast.data, slow.data, rtol=1e-9, atol=1e-9)
+    for surface in ("delta_s", "delta_r"):               # each meets its rate limit: the back-calculation acts
+        rate = np.abs(np.diff(fast[f"{surface}_order"])) / s.dt
+        assert rate.max() == pytest.approx(pd_model.boat.limits.plane_rate()[surface])
+    assert fast.metrics["depth_error_rms_m"] < 1.0 and abs(fast["psi"][-1] - math.radians(20.0)) < math.radians(3)
