@@ -199,6 +199,17 @@ def _cmd_design(args) -> int:
     return 0
 
 
+def _viewer_command() -> str:
+    """How to start rerun's viewer from here: ``rerun`` if it is on PATH, else the one installed
+    beside this Python (a virtual environment's bin folder, not activated)."""
+    import shutil
+
+    if shutil.which("rerun"):
+        return "rerun"
+    beside = Path(sys.executable).parent / "rerun"
+    return str(beside) if beside.exists() else "rerun"
+
+
 def _design_check(model, lin, ap, cp, kf, folder) -> list:
     """``subsim design --check``: each designed autopilot's linear loop against the engine in calm
     water, the step grown until the two part (:mod:`.linear.check`); the plots' paths."""
@@ -348,7 +359,7 @@ def _cmd_run(args) -> int:
         lines.append(note)
     summary.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-    print(f"\nrun log: {path}\nsummary: {summary}\nopen the log with:  rerun {path}")
+    print(f"\nrun log: {path}\nsummary: {summary}\nopen the log with:  {_viewer_command()} {path}")
     return 0
 
 

@@ -240,3 +240,16 @@ def test_design_plot_files_are_named_by_the_options_and_never_overwritten_silent
     capsys.readouterr()
     assert main(argv) == 2
     assert "depth-pid-bode.png: exists; use --force" in capsys.readouterr().err
+
+
+def test_the_viewer_hint_names_the_rerun_beside_this_python_when_none_is_on_path(monkeypatch):
+    import shutil
+    import sys
+
+    from subsim_ctrl import cli
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    beside = Path(sys.executable).parent / "rerun"
+    assert cli._viewer_command() == (str(beside) if beside.exists() else "rerun")
+    monkeypatch.setattr(shutil, "which", lambda name: "/usr/bin/rerun")
+    assert cli._viewer_command() == "rerun"
