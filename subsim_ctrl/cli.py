@@ -132,7 +132,12 @@ def _cmd_seaway(args) -> int:
     from .seaway import Seaway
     from .seaway.report import seaway_report
 
+    from .validation import integer, number, raise_problems
+
     boat = load_boat(args.boat)
+    raise_problems("subsim seaway", [
+        None if args.hs is not None else integer("--sea-state", args.sea_state, 1, 8),
+        number("--heading-deg", args.heading_deg, -360.0, 360.0, "deg")])
     if args.hs is not None:
         sea = Seaway.from_spectrum(args.hs, args.tp, kind=args.spectrum, gamma=args.gamma,
                                    heading_deg=args.heading_deg, seed=args.seed,
@@ -158,7 +163,7 @@ def _cmd_design(args) -> int:
     raise_problems("subsim design", [
         _speed_problem(boat, "--speed-kn", args.speed_kn),
         number("--depth", args.depth, 0.0, MAX_DEPTH, "m", lo_open=True),
-        integer("--sea-state", args.sea_state, 0, 8),
+        integer("--sea-state", args.sea_state, 1, 8),         # the estimator is designed for a sea
         number("--heading-deg", args.heading_deg, -360.0, 360.0, "deg"),
         number("--rate-hz", args.rate_hz, 0.0, 1000.0, "Hz", lo_open=True)])
     if args.plots:                                              # before the design, not after
@@ -584,6 +589,10 @@ def _manoeuvre_problems(args) -> list[str]:
         if getattr(args, wrong) is not None:
             problems.append(f"{_flag(wrong)}: not used by a {plane} zigzag (it takes "
                             f"{'--rudder-deg' if plane == 'horizontal' else '--stern-plane-deg'})")
+    if name in ("turning-circle", "pull-out", "zigzag") and args.rudder_deg == 0:
+        problems.append(f"--rudder-deg: 0 deg gives no {name} (give a non-zero angle; + is to port)")
+    if name in ("zigzag", "meander") and args.stern_plane_deg == 0:
+        problems.append(f"--stern-plane-deg: 0 deg gives no {name} (give a non-zero angle)")
     return problems
 
 
@@ -866,7 +875,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--boat", default=DEFAULT_BOAT)
     p.add_argument("--speed-kn", type=float, default=6.0)
     p.add_argument("--depth", type=float, default=18.0)
-    p.add_argument("--sea-state", type=int, default=5)
+    p.add_argument("--sea-state", type=int, default=5, help="NATO/Bales sea state 1-8 the estimator is designed for")
     p.add_argument("--heading-deg", type=float, default=180.0)
     p.add_argument("--depth-autopilot", choices=[c for c in CHOICES["depth_autopilot"] if c != "none"],
                    default=Scenario.depth_autopilot)

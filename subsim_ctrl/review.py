@@ -487,7 +487,8 @@ def describe(run) -> str:
     where = ", ".join(x for x in (f"{md['speed_kn']:.1f} kn" if isinstance(md.get("speed_kn"), (int, float)) else "",
                                   f"{md['depth']:g} m" if isinstance(md.get("depth"), (int, float)) else "") if x)
     return (f"{run.path}: {md.get('scenario')} ({kind}) on {md.get('boat')}, {where + ', ' if where else ''}"
-            f"{md.get('sea')}, seed {md.get('seed')}, {run.t[-1]:.0f} s, {len(run.events)} events")
+            f"{md.get('sea')}{'' if 'seed ' in str(md.get('sea')) else ', seed ' + str(md.get('seed'))}, "
+            f"{run.t[-1]:.0f} s, {len(run.events)} events")
 
 
 def review_text(path, against=None) -> str:

@@ -253,3 +253,15 @@ def test_the_viewer_hint_names_the_rerun_beside_this_python_when_none_is_on_path
     assert cli._viewer_command() == (str(beside) if beside.exists() else "rerun")
     monkeypatch.setattr(shutil, "which", lambda name: "/usr/bin/rerun")
     assert cli._viewer_command() == "rerun"
+
+
+def test_sea_state_zero_and_zero_angles_are_refused_naming_the_flag(tmp_path, capsys):
+    for argv, message in ((["design", "--sea-state", "0"], "--sea-state: 0 is outside the allowed range [1, 8]"),
+                          (["seaway", "--sea-state", "0"], "--sea-state: 0 is outside the allowed range [1, 8]"),
+                          (["manoeuvre", "turning-circle", "--rudder-deg", "0", "--out", str(tmp_path / "t.rrd")],
+                           "--rudder-deg: 0 deg gives no turning-circle"),
+                          (["manoeuvre", "meander", "--stern-plane-deg", "0", "--out", str(tmp_path / "m.rrd")],
+                           "--stern-plane-deg: 0 deg gives no meander")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1
