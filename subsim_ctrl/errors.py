@@ -27,7 +27,10 @@ class CoefficientFileError(WorkbenchError):
     def __init__(self, path: str, problems: list["CoefficientProblem"]):
         self.path = str(path)
         self.problems = list(problems)
-        lines = [f"{self.path}: {len(self.problems)} problem(s) in the boat file"]
+        if len(self.problems) == 1:              # one problem: one line
+            super().__init__(f"{self.path}: {self.problems[0]}")
+            return
+        lines = [f"{self.path}: {len(self.problems)} problems in the boat file"]
         lines += [f"  - {p}" for p in self.problems]
         super().__init__("\n".join(lines))
 
@@ -41,6 +44,8 @@ class CoefficientProblem:
     message: str
 
     def __str__(self) -> str:
+        if self.table == "file" and not self.key:       # the file as a whole: no table to name
+            return self.message
         where = f"[{self.table}]" + (f" {self.key}" if self.key else "")
         return f"{where}: {self.message}"
 

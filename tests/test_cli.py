@@ -265,3 +265,10 @@ def test_sea_state_zero_and_zero_angles_are_refused_naming_the_flag(tmp_path, ca
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_misspelt_boat_is_one_line_with_a_suggestion(tmp_path, capsys):
+    assert main(["run", "periscope-depth", "--boat", "genric", "--out", str(tmp_path / "x.rrd")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["subsim: error: genric: no such file, and not a shipped boat (dsrv, generic, nps_auv2, "
+                   "suboff_model) (did you mean 'generic'?)"]
