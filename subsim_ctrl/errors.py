@@ -13,26 +13,37 @@ class WorkbenchError(Exception):
     """Base class of every error raised by subsim-ctrl for bad input or failed runs."""
 
 
-class CoefficientFileError(WorkbenchError):
-    """A boat (coefficient) file is malformed.
+class FileProblemsError(WorkbenchError):
+    """A TOML input file is malformed: every problem found, each naming its table and key.
+
+    The message is one line for one problem, else a count and one line per problem.
+    ``KIND`` names the sort of file in that count.
 
     Attributes
     ----------
     path : str
-        The file.
+        The file (or the name that resolved to none).
     problems : list of CoefficientProblem
-        Every problem found (the loader reports all missing keys at once).
+        Every problem found (the loaders report all of them at once).
     """
+
+    KIND = "input"
 
     def __init__(self, path: str, problems: list["CoefficientProblem"]):
         self.path = str(path)
         self.problems = list(problems)
-        if len(self.problems) == 1:              # one problem: one line
+        if len(self.problems) == 1:
             super().__init__(f"{self.path}: {self.problems[0]}")
             return
-        lines = [f"{self.path}: {len(self.problems)} problems in the boat file"]
+        lines = [f"{self.path}: {len(self.problems)} problems in the {self.KIND} file"]
         lines += [f"  - {p}" for p in self.problems]
         super().__init__("\n".join(lines))
+
+
+class CoefficientFileError(FileProblemsError):
+    """A boat (coefficient) file is malformed (see :class:`FileProblemsError`)."""
+
+    KIND = "boat"
 
 
 @dataclass(frozen=True)

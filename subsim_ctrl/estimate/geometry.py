@@ -43,7 +43,7 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from ..boats import schema
-from ..errors import CoefficientProblem, WorkbenchError
+from ..errors import CoefficientProblem, FileProblemsError
 from ..boats.strict import StrictReader, did_you_mean
 
 _FOLDER = "geometries"
@@ -68,21 +68,10 @@ TOP = ("design", "hull", "appendages", "mass", "propulsion", "limits", "geometry
 TOP_REQUIRED = ("design", "hull", "mass", "propulsion", "limits")
 
 
-class GeometryFileError(WorkbenchError):
-    """A geometry file is malformed: every problem, each naming the table and key.
+class GeometryFileError(FileProblemsError):
+    """A geometry file is malformed (see :class:`~subsim_ctrl.errors.FileProblemsError`)."""
 
-    Attributes
-    ----------
-    path : str
-    problems : list of CoefficientProblem
-    """
-
-    def __init__(self, path: str, problems: list[CoefficientProblem]):
-        self.path = str(path)
-        self.problems = list(problems)
-        lines = [f"{self.path}: {len(self.problems)} problem(s) in the geometry file"]
-        lines += [f"  - {p}" for p in self.problems]
-        super().__init__("\n".join(lines))
+    KIND = "geometry"
 
 
 @dataclass(frozen=True)

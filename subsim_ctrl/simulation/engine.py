@@ -15,6 +15,7 @@ Sensor noise comes from each case's own generator (``[seed, 2]``), drawn in bloc
 from __future__ import annotations
 
 import os
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -267,6 +268,28 @@ class _Batch:
 
 #: An absent controller on the compiled path.
 _OFF = (NONE, np.zeros((1, 1)), np.zeros((1, 1)))
+
+
+class _WithoutKernel:
+    """A design seen without its ``kernel``: the engine ticks its Python ``step``."""
+
+    def __init__(self, design):
+        self._design = design
+
+    def __getattr__(self, name):
+        if name == "kernel":
+            raise AttributeError(name)
+        return getattr(self._design, name)
+
+
+def python_ticked(controllers: Controllers) -> Controllers:
+    """The same controllers, ticked in Python rather than compiled: the reference the compiled
+    steps are checked against (and what a user's own Python controller costs)."""
+    def hide(design):
+        return None if design is None else _WithoutKernel(design)
+
+    return dataclasses.replace(controllers, depth=hide(controllers.depth), course=hide(controllers.course),
+                               estimator=hide(controllers.estimator))
 
 
 def _kernels(controllers: Controllers, n: int):

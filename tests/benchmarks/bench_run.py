@@ -19,7 +19,6 @@ Target (issue 12): simulate <= 0.25 s; a batch of 1 no slower than the single ru
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import tempfile
 import time
@@ -29,22 +28,11 @@ import subsim_ctrl as sc
 from controllers.for_batch import design_batch
 from controllers.for_scenario import design_for
 from subsim_ctrl.recording import write_run
+from subsim_ctrl.simulation.engine import python_ticked
 from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import METRIC_SIGNALS, seaway_for, simulate, simulate_cases
 
 REPEATS = 5
-
-
-class PythonOnly:
-    """A built-in design seen through a wrapper without ``kernel``: the engine ticks it in Python."""
-
-    def __init__(self, design):
-        self._design = design
-
-    def __getattr__(self, name):
-        if name == "kernel":
-            raise AttributeError(name)
-        return getattr(self._design, name)
 
 
 def main() -> dict:
@@ -55,8 +43,7 @@ def main() -> dict:
     controllers = design_for(model, scenario)
     design = time.perf_counter() - t0
     stacked = design_batch(model, [scenario])
-    python = dataclasses.replace(controllers, depth=PythonOnly(controllers.depth),
-                                 course=PythonOnly(controllers.course), estimator=PythonOnly(controllers.estimator))
+    python = python_ticked(controllers)
     calm = scenario.replace(sea_state=0)
     tmp = tempfile.TemporaryDirectory()
     result = None

@@ -99,3 +99,17 @@ def test_estimate_command_refuses_to_overwrite(tmp_path, capsys):
     err = capsys.readouterr().err
     assert str(out) in err and "--force" in err and len(err.strip().splitlines()) == 1
     assert main(["estimate", "suboff", "--out", str(out), "--force"]) == 0
+
+
+def test_one_problem_is_one_line_and_several_are_counted(tmp_path):
+    with pytest.raises(GeometryFileError) as info:
+        load_geometry("no_such_boat")
+    assert str(info.value).splitlines() == [f"no_such_boat: {info.value.problems[0]}"]
+    bad = _text().replace("root_chord = 0.3683", "root_chrd = 0.3683").replace("BG = 0.0243", "BG = nan")
+    p = tmp_path / "bad.toml"
+    p.write_text(bad, encoding="utf-8")
+    with pytest.raises(GeometryFileError) as info:
+        load_geometry(p)
+    first, *rest = str(info.value).splitlines()
+    assert first == f"{p}: {len(info.value.problems)} problems in the geometry file"
+    assert len(rest) == len(info.value.problems)

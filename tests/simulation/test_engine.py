@@ -12,6 +12,7 @@ import subsim_ctrl as sc
 from controllers.for_batch import design_batch
 from controllers.for_scenario import design_for
 from subsim_ctrl.errors import SimulationError
+from subsim_ctrl.simulation.engine import python_ticked
 from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import METRIC_SIGNALS, simulate, simulate_cases
 from subsim_ctrl.simulation.stops import PITCH_STOP
@@ -112,25 +113,12 @@ def test_manoeuvre_logs_never_go_above_the_surface_or_past_the_pitch_limit(study
         assert "ended_early" in result.metrics
 
 
-class _PythonOnly:
-    """A built-in design without its compiled step: the engine ticks it in Python."""
-
-    def __init__(self, design):
-        self._design = design
-
-    def __getattr__(self, name):
-        if name == "kernel":
-            raise AttributeError(name)
-        return getattr(self._design, name)
-
-
 @pytest.mark.parametrize("depth_ap, estimator", [("lqr", "kalman"), ("pid", "kalman"), ("lqr", "notch"),
                                                  ("pid", "none")])
 def test_compiled_controller_steps_are_the_designs_own_steps(pd_model, pd_scenario, depth_ap, estimator):
     s = pd_scenario.replace(duration=120.0, depth_autopilot=depth_ap, estimator=estimator)
     designed = design_for(pd_model, s)
-    python = dataclasses.replace(designed, depth=_PythonOnly(designed.depth), course=_PythonOnly(designed.course),
-                                 estimator=_PythonOnly(designed.estimator))
+    python = python_ticked(designed)
     fast, slow = simulate(pd_model, s, designed), simulate(pd_model, s, python)
     np.testing.assert_allclose(fast.data, slow.data, rtol=1e-9, atol=1e-9)
     assert fast.metrics["delta_s_rms_deg"] > 0.5             # the planes worked: a real comparison
@@ -156,8 +144,7 @@ def test_compiled_lti_steps_are_their_python_steps(pd_model, pd_scenario, which)
     lti_depth, lti_course = _lti_twins(pd_model, designed)
     mixed = dataclasses.replace(designed, depth=lti_depth if which != "lti-course" else designed.depth,
                                 course=lti_course if which != "lti-depth" else designed.course)
-    python = dataclasses.replace(mixed, depth=_PythonOnly(mixed.depth), course=_PythonOnly(mixed.course),
-                                 estimator=_PythonOnly(mixed.estimator))
+    python = python_ticked(mixed)
     fast, slow = simulate(pd_model, s, mixed), simulate(pd_model, s, python)
     np.testing.assert_allclose(fast.data, slow.data, rtol=1e-9, atol=1e-9)
     for surface in ("delta_s", "delta_r"):               # each meets its rate limit: the back-calculation acts
