@@ -31,7 +31,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.optimize
 
 from . import analysis
 from .arrays import absolute, clip, isnan, matvec, read_only, select, sin, stack
@@ -363,6 +362,8 @@ def _place_pitch_loop(A, B, w_th: float, damping: float, start) -> tuple[float, 
     Starts from the two-state (q, theta) placement and corrects it for the heave coupling
     (the Munk moment M_w w matters at speed); falls back to the start if no exact solution.
     """
+    import scipy.optimize         # here, not at the top: only the PID design needs it (~0.15 s)
+
     keep = [STATES.index(n) for n in ("w", "q", "theta")]
     A3, b3 = A[np.ix_(keep, keep)], B[keep, 0]
     target = complex(-damping * w_th, w_th * math.sqrt(max(1 - damping ** 2, 0.0)))

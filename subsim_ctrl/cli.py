@@ -326,12 +326,13 @@ def _cmd_run(args) -> int:
     from .validation import check_scenario_for_boat
 
     scenario, names = _scenario_from_args(args)
-    out = check_writable(args.out or f"runs/{safe_name(scenario.name)}.rrd", force=args.force)  # before the run
+    model = build_model(load_boat(scenario.boat))
+    check_scenario_for_boat(scenario, model.boat, key=names)
+    # the outputs after the inputs (a misspelt boat leaves no folder behind), before the run
+    out = check_writable(args.out or f"runs/{safe_name(scenario.name)}.rrd", force=args.force)
     from .outputs import check_output
 
     summary = check_output(out.with_suffix(".txt"), force=args.force)
-    model = build_model(load_boat(scenario.boat))
-    check_scenario_for_boat(scenario, model.boat, key=names)
     controllers = design_for(model, scenario)
     seaway = seaway_for(scenario)
     if args.view:        # stream to a viewer while the run goes; the .rrd is written as well
@@ -1011,3 +1012,28 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def console_main() -> None:
+    """The installed ``subsim`` command: :func:`main`, then end the process at once.
+
+    Once ``main`` has returned, every output is written and closed (the writers flush and
+    disconnect their .rrd streams; summaries are closed by ``write_text``), so what is left of a
+    normal exit is the interpreter tearing down its modules: 0.1-0.3 s with the numerical
+    libraries and rerun loaded, paid after the user's work is done. The exit handlers still run
+    (rerun's shutdown among them) and the standard streams are flushed; then ``os._exit``. An
+    exception escaping ``main`` (``--debug``, or a bug) and argparse's exits (``--help``, a usage
+    error) leave the normal way, with their traceback or message.
+    """
+    import atexit
+    import os
+
+    status = main()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):          # a closed or broken pipe: nothing more to say
+            pass
+    os._exit(status)
+

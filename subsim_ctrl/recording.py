@@ -27,11 +27,12 @@ chunk by chunk while it streams to a viewer.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
+from time import time_ns
 
 import numpy as np
 import pyarrow as pa
@@ -47,18 +48,21 @@ TIMELINE = "sim_time"
 SEA_FRAME_PERIOD = 10.0     # s between sea-surface frames
 SEA_PATCH_HALF = 90.0       # m
 SEA_GRID = 13
+SEA_COLOUR = np.array([40, 120, 200, 110], dtype=np.uint8)      # RGBA
 KNOT = 1852 / 3600
 G = 9.81
 
 #: Signals computed after the run from the whole trajectory (not known while it runs).
 POST_RUN = SIGNALS[SIGNALS.index("eta_sail"):]
 
-#: Every time-series view shows the whole run, wherever the time cursor is.
-WHOLE_RUN = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
-                                 end=rrb.TimeRangeBoundary.infinite())
-#: ... and its time axis spans the whole run (not a window around the cursor).
-WHOLE_AXIS = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
-                                                   end=rrb.TimeRangeBoundary.infinite()))
+
+@functools.cache
+def _whole_run() -> tuple[rrb.VisibleTimeRange, rrb.TimeAxis]:
+    """Every time-series view shows the whole run, wherever the time cursor is, and its time
+    axis spans the whole run (not a window around the cursor). Built on first use, not at
+    import (the first time range costs ~10 ms: rerun's arrow unions)."""
+    ends = dict(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
+    return rrb.VisibleTimeRange(TIMELINE, **ends), rrb.TimeAxis(view_range=rrb.TimeRange(**ends))
 
 
 class RecordingError(WorkbenchError):
@@ -145,8 +149,9 @@ def _legend() -> rrb.PlotLegend:
 
 def series_view(group: str, prefix: str = "/plots", title: str | None = None) -> rrb.TimeSeriesView:
     """The time-series view of one group: the whole run, legend top left."""
-    return rrb.TimeSeriesView(origin=f"{prefix}/{group}", name=title or PLOTS[group][0], time_ranges=WHOLE_RUN,
-                              axis_x=WHOLE_AXIS, plot_legend=_legend())
+    whole_run, whole_axis = _whole_run()
+    return rrb.TimeSeriesView(origin=f"{prefix}/{group}", name=title or PLOTS[group][0], time_ranges=whole_run,
+                              axis_x=whole_axis, plot_legend=_legend())
 
 
 def _scene_views() -> list:
@@ -213,9 +218,10 @@ def manoeuvre_blueprint(plane: str) -> DefaultLayout:
 
 
 def table_blueprint(name: str) -> rrb.Blueprint:
+    whole_run, whole_axis = _whole_run()
     return rrb.Blueprint(rrb.Horizontal(
-        rrb.TimeSeriesView(origin="/table", name=name, plot_legend=_legend(), time_ranges=WHOLE_RUN,
-                           axis_x=WHOLE_AXIS),
+        rrb.TimeSeriesView(origin="/table", name=name, plot_legend=_legend(), time_ranges=whole_run,
+                           axis_x=whole_axis),
         rrb.TextDocumentView(origin="/report", name="table"), column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
         rrb.TimePanel(state="collapsed"))
@@ -333,8 +339,9 @@ class _RunWriter:
         slot = np.floor(t / SEA_FRAME_PERIOD + 1e-9)
         prev = np.concatenate([[math.floor(self.last_t / SEA_FRAME_PERIOD + 1e-9) if math.isfinite(self.last_t)
                                 else -1], slot[:-1]])
-        for k in np.flatnonzero(slot > prev):
-            self._sea_frame(float(t[k]), pos[k])
+        frames = np.flatnonzero(slot > prev)
+        if len(frames):
+            self._sea_frames(t[frames], pos[frames])
         self.last_t = float(t[-1])
         self.events(events)
 
@@ -349,16 +356,21 @@ class _RunWriter:
             self.rec.log("events", rr.TextLog(f"{key[0]:7.1f} s  {key[1]}: {key[2]}", level=level))
         self.rec.reset_time()
 
-    def _sea_frame(self, time: float, p: np.ndarray) -> None:
+    def _sea_frames(self, times: np.ndarray, centres: np.ndarray) -> None:
+        """Sea-surface patches at ``times`` (k,) [s] around ``centres`` (k, 3) [m]: one mesh per
+        time, all sent at once (one elevation call, one chunk; log_time as ``log`` would set it)."""
         g = np.linspace(-SEA_PATCH_HALF, SEA_PATCH_HALF, SEA_GRID)
         gx, gy = np.meshgrid(g, g, indexing="ij")
-        xs, ys = p[0] + gx.ravel(), p[1] + gy.ravel()
-        eta = self.seaway.elevation(time, xs, ys) if self.seaway is not None and self.seaway.n_components \
-            else np.zeros_like(xs)
-        self.rec.set_time(TIMELINE, duration=time)
-        self.rec.log("world/sea", rr.Mesh3D(vertex_positions=np.stack([xs, ys, -eta], axis=-1),
-                                            triangle_indices=self.tri, albedo_factor=[40, 120, 200, 110]))
-        self.rec.reset_time()
+        xs, ys = centres[:, :1] + gx.ravel(), centres[:, 1:2] + gy.ravel()          # (k, SEA_GRID^2)
+        calm = self.seaway is None or not self.seaway.n_components
+        eta = np.zeros_like(xs) if calm else self.seaway.elevation(times[:, None], xs, ys)
+        k = len(times)
+        columns = [*rr.Mesh3D.columns(vertex_positions=np.stack([xs, ys, -eta], axis=-1).reshape(-1, 3))
+                   .partition([SEA_GRID ** 2] * k),
+                   *rr.Mesh3D.columns(triangle_indices=np.tile(self.tri, (k, 1))).partition([len(self.tri)] * k),
+                   *rr.Mesh3D.columns(albedo_factor=np.tile(SEA_COLOUR, (k, 1)))]
+        log_time = rr.TimeColumn("log_time", timestamp=np.full(k, time_ns()).astype("datetime64[ns]"))
+        self.rec.send_columns("world/sea", indexes=_times(times) + [log_time], columns=columns)
 
     def finish(self, result: RunResult, report: str | None = None, kind: str | None = None) -> None:
         rec, t = self.rec, result.t
@@ -459,7 +471,7 @@ def _log_track(rec, result, L: float) -> None:
     if result.metadata.get("scenario") != "turning-circle":
         return
     m = turning_marks(result)
-    (n0, e0), psi0, sign = m["execute"], m["heading"], m["sign"]
+    (n0, e0), psi0 = m["execute"], m["heading"]
     c, s = math.cos(psi0), math.sin(psi0)
     strips, labels, colours = [], [], []
     if math.isfinite(m["advance_m"]):

@@ -52,8 +52,10 @@ def test_core_never_imports_controllers():
 
 
 #: Heavy packages only design reports, plots, margins and filterpy objects need (python-control
-#: brings matplotlib, scipy.signal and scipy.stats; filterpy brings them as well).
-REPORT_ONLY = ("control", "filterpy", "matplotlib", "scipy.signal", "scipy.stats")
+#: brings matplotlib, scipy.signal and scipy.stats; filterpy brings them as well), and
+#: scipy.optimize (~0.15 s of import), which only those and the PID depth design use: trim has
+#: its own solver.
+REPORT_ONLY = ("control", "filterpy", "matplotlib", "scipy.optimize", "scipy.signal", "scipy.stats")
 
 
 def modules_after(argv: list[str], cwd: Path) -> list[str]:
@@ -79,5 +81,6 @@ def modules_after(argv: list[str], cwd: Path) -> list[str]:
 ], ids=lambda argv: "-".join(a for a in argv[:3] if not a.endswith(".rrd")))
 def test_light_commands_import_no_report_packages(argv, tmp_path):
     """A run designs with scipy's Riccati solvers on the numpy-only linear model: python-control
-    and filterpy (and what they pull in) stay off its import path."""
+    and filterpy (and what they pull in) stay off its import path, and trim (in every one of
+    these) needs no scipy.optimize."""
     assert modules_after(argv, tmp_path) == []

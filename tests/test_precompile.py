@@ -11,15 +11,10 @@ import sys
 MAIN_JOB = r"""
 import json, sys
 import numba
-from controllers.for_scenario import design_for
-from subsim_ctrl.boats import load_boat
-from subsim_ctrl.model import build_model
-from subsim_ctrl.simulation.scenario import load_scenario
-from subsim_ctrl.simulation.simulator import simulate
+from subsim_ctrl.cli import main
 
-scenario = load_scenario("periscope-depth").replace(duration=3.0)
-model = build_model(load_boat(scenario.boat))
-simulate(model, scenario, design_for(model, scenario))
+# the main job as the command runs it (trim, design, the run, metrics, the .rrd and the summary)
+assert main(["run", "periscope-depth", "--duration", "12", "--out", sys.argv[1], "--quiet"]) == 0
 misses, hits = [], 0
 for name, module in list(sys.modules.items()):
     if not name.startswith(("subsim_ctrl", "controllers")):
@@ -36,7 +31,9 @@ print(json.dumps({"hits": hits, "misses": sorted(set(misses))}))
 def test_the_main_job_loads_every_kernel_from_the_precompiled_cache(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     subprocess.run([sys.executable, "-m", "subsim_ctrl.precompile"], env=env, check=True, capture_output=True)
-    out = subprocess.run([sys.executable, "-c", MAIN_JOB], env=env, check=True, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-c", MAIN_JOB, str(tmp_path / "pd.rrd")], env=env, check=True,
+                         capture_output=True, text=True)
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["misses"] == []
     assert report["hits"] >= 10          # the step's kernels came from the cache, not from a fresh compile
+    assert (tmp_path / "pd.rrd").is_file()

@@ -5,9 +5,9 @@ are fixed (with values) and which derivatives must take which values; extra
 equality constraints (e.g. a plane ratio) join the residual. Presets build
 that specification for level flight and steady turns.
 
-The problem is solved in the least-squares sense with scipy's
-``least_squares`` (so an over- or under-determined specification still
-returns an answer to inspect), and accepted only if every residual is tiny.
+The problem is solved in the least-squares sense (Levenberg-Marquardt,
+:mod:`.solve`: an over- or under-determined specification still returns an
+answer to inspect), and accepted only if every residual is tiny.
 A trim that needs a plane past its limit is reported, not clipped.
 """
 
@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import scipy.optimize
 
 from ..boats.records import KNOT
 from ..errors import TrimError
 from ..layout import (DERIVATIVE_UNITS, INPUT_INDEX, INPUT_UNITS, INPUTS, N_INPUTS, N_STATES,
                       STATE_INDEX, STATE_UNITS, STATES)
+from .solve import least_squares
 
 #: Typical magnitudes used to scale variables and judge residuals (SI).
 VARIABLE_SCALE = {"u": 1.0, "v": 0.1, "w": 0.1, "p": 0.01, "q": 0.01, "r": 0.01, "x": 1.0,
@@ -184,10 +184,7 @@ def solve_trim(model, spec: TrimSpec, guess: dict | None = None, check_limits: b
         x, u = _unpack(spec, z * scale)
         return residual_vector(model, spec, x, u)
 
-    n_equations = len(spec.derivatives) + len(spec.constraints)
-    method = "lm" if n_equations >= len(start) else "trf"     # lm needs at least as many equations
-    sol = scipy.optimize.least_squares(fun, start / scale, method=method, xtol=1e-15, ftol=1e-15,
-                                       gtol=1e-15, max_nfev=2000)
+    sol = least_squares(fun, start / scale, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
     x, u = _unpack(spec, sol.x * scale)
     xdot = model.rhs(0.0, x, u)
     residual = np.zeros(N_STATES)

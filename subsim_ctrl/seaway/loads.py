@@ -324,11 +324,12 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
 @numba.njit(cache=True)
 def _wave_loads_serial(t, x, index, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_a, rho,
                        apps, app_fac, out1, out2):
-    """One boat after another (no thread start-up cost: the single-boat path). Boat b is in
-    seaway index[b]: components (u, m), table (u, 9, padded(m)), app_fac (u, n_app, padded(m))."""
+    """One boat after another (no thread start-up cost: the single-boat path). Boat b is at time
+    t[b] [s] in seaway index[b]: components (u, m), table (u, 9, padded(m)), app_fac (u, n_app,
+    padded(m))."""
     for b in range(x.shape[0]):
         u = index[b]
-        _boat_loads(t, x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
+        _boat_loads(t[b], x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
                     dm_a, rho, apps, app_fac[u], out1[b], out2[b])
 
 
@@ -338,7 +339,7 @@ def _wave_loads_parallel(t, x, index, omega, k, cosd, sind, phase, table, xi0, d
     """The batch over all cores (arguments as _wave_loads_serial)."""
     for b in numba.prange(x.shape[0]):
         u = index[b]
-        _boat_loads(t, x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
+        _boat_loads(t[b], x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
                     dm_a, rho, apps, app_fac[u], out1[b], out2[b])
 
 
@@ -370,8 +371,8 @@ class WaveLoads:
         x[:, 11] = psi
         first = np.empty((len(t), N_FORCES))
         second = np.empty((len(t), N_FORCES))
-        for i, ti in enumerate(t):
-            self(ti, x[i], first[i:i + 1], second[i:i + 1])
+        self._tables.loads(np.asarray(t, dtype=float), x, first, second, index=np.zeros(len(t), dtype=np.int64),
+                           serial=True)
         return first, second
 
     def total(self, t: float, x) -> np.ndarray:
@@ -463,13 +464,16 @@ class StackedSeaways:
         self.app_fac = _appendage_factors(self.strips, self.k)
         self.table = component_table(self.amp, self.omega, self.k, self.cosd, self.sind)
 
-    def loads(self, t: float, x: np.ndarray, out1: np.ndarray, out2: np.ndarray, index=None) -> None:
-        """First-order loads and suction (n, 6) for states x (n, 12); ``index`` overrides the
-        boats' seaways (indices into the distinct ones)."""
+    def loads(self, t, x: np.ndarray, out1: np.ndarray, out2: np.ndarray, index=None,
+              serial: bool = False) -> None:
+        """First-order loads and suction (n, 6) for states x (n, 12) at time t [s] (one for all,
+        or (n,): one per boat); ``index`` overrides the boats' seaways (indices into the distinct
+        ones); ``serial`` keeps a large batch on one core (no thread start-up)."""
         st = self.strips
         index = self.index if index is None else index
-        kernel = _wave_loads_parallel if len(x) >= PARALLEL_BATCH else _wave_loads_serial
-        kernel(float(t), x, index, self.omega, self.k, self.cosd, self.sind, self.phase, self.table,
+        times = np.broadcast_to(np.asarray(t, dtype=float), (len(x),))
+        kernel = _wave_loads_parallel if len(x) >= PARALLEL_BATCH and not serial else _wave_loads_serial
+        kernel(np.ascontiguousarray(times), x, index, self.omega, self.k, self.cosd, self.sind, self.phase, self.table,
                st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac, out1, out2)
 
     def heads(self, t: float, north, east, depth, second_order: bool = False) -> np.ndarray:

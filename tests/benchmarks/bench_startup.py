@@ -11,6 +11,9 @@ Run:  .venv/bin/python tests/benchmarks/bench_startup.py     (part of ``make ben
    ``NUMBA_CACHE_DIR``), filled by ``python -m subsim_ctrl.precompile`` as ``make`` does after
    ``pip install``; then the first ``subsim run`` and a second one. And, for scale, the first
    run with no precompile (every kernel compiled inside the run). Target: first <= 1.5 x warm.
+3. **Where the main job's time goes**: the same steps as ``subsim run periscope-depth`` timed
+   one after another in one fresh process (:data:`PHASES`), medians of RUNS processes; the
+   process's start and its exit are the whole-process wall time less the timed steps.
 """
 
 from __future__ import annotations
@@ -26,6 +29,44 @@ from pathlib import Path
 RUNS = 5
 BIN = Path(sys.executable).parent
 FLOOR = [sys.executable, "-c", "import numpy, scipy.linalg, numba, rerun"]
+
+
+#: The main job's steps in one process, each printing "name seconds" (the cli's order).
+PHASES = """
+import sys, time
+t0 = time.perf_counter()
+def lap(name):
+    global t0
+    t = time.perf_counter(); print(name, t - t0); t0 = t
+import numpy, scipy.linalg, numba, rerun; lap("floor imports")
+from subsim_ctrl.cli import build_model, load_boat
+from controllers.for_scenario import design_for
+from subsim_ctrl.recording import write_run
+from subsim_ctrl.simulation.metrics import metrics_table
+from subsim_ctrl.simulation.scenario import load_scenario
+from subsim_ctrl.simulation.simulator import seaway_for, simulate
+lap("own imports")
+scenario = load_scenario("periscope-depth")
+model = build_model(load_boat(scenario.boat)); lap("boat and model")
+controllers = design_for(model, scenario); lap("trim and design (numba's start-up at its first call)")
+result = simulate(model, scenario, controllers); lap("the 600 s run and its metrics")
+write_run(result, sys.argv[1], seaway_for(scenario)); lap("the .rrd")
+"""
+
+
+def phases(work: Path) -> dict:
+    """Median seconds of each step of :data:`PHASES` over RUNS fresh processes, and of the rest
+    of the process (interpreter start and exit: the whole wall time less the timed steps)."""
+    runs = []
+    for _ in range(RUNS):
+        t0 = time.perf_counter()
+        out = subprocess.run([sys.executable, "-c", PHASES, str(work / "phases.rrd")], check=True,
+                             capture_output=True, text=True).stdout
+        whole = time.perf_counter() - t0
+        steps = {line.rsplit(" ", 1)[0]: float(line.rsplit(" ", 1)[1]) for line in out.strip().splitlines()}
+        steps["interpreter start and exit (whole process less the above)"] = whole - sum(steps.values())
+        runs.append(steps)
+    return {name: statistics.median(r[name] for r in runs) for name in runs[0]}
 
 
 def main_job(out: Path) -> list[str]:
@@ -63,6 +104,7 @@ def main() -> dict:
         work = Path(tmp)
         floor = against_floor(work)
         first = first_run(work)
+        steps = phases(work)
     print("4. start-up: whole processes, as a user waits for them")
     print(f"   {'main job, subsim run periscope-depth (median of ' + str(RUNS) + ')':<62} {floor['job']:6.2f} s")
     print(f"   {'dependency floor, import numpy, scipy.linalg, numba, rerun':<62} {floor['floor']:6.2f} s")
@@ -72,7 +114,11 @@ def main() -> dict:
     print(f"   {'warm run (median of 3)':<62} {first['warm']:6.2f} s")
     print(f"   {'ratio, first / warm':<62} {first['first'] / first['warm']:6.2f}    (target <= 1.5)")
     print(f"   {'for scale: a first run with no precompile (compiles inside)':<62} {first['cold']:6.1f} s")
-    return {**floor, **first}
+    print(f"\n   where the main job's time goes (its steps timed in one process, median of {RUNS}; the cli's")
+    print("   own exit skips the interpreter's teardown, which this process pays):")
+    for name, seconds in steps.items():
+        print(f"   {name:<62} {seconds:6.3f} s")
+    return {**floor, **first, "phases": steps}
 
 
 if __name__ == "__main__":

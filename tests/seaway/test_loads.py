@@ -186,3 +186,30 @@ def test_sections_above_the_mean_surface_take_no_load(generic):
     g1, g2 = loads(30.0, bow_up)
     assert np.isfinite(g1).all() and np.isfinite(g2).all()
     assert np.abs(g1).max() < 3 * submerged  # the wetted part's load, not an extrapolated blow-up
+
+
+def test_along_track_is_the_loads_at_each_time_on_the_straight_track(generic):
+    """One kernel call for the whole track (a time per row) gives, row by row, the loads of
+    the boat on the straight track called at that time alone; and a batch with one time per boat
+    gives each boat the loads at its own time (serial and all-cores kernels alike)."""
+    sea = Seaway.from_sea_state(5, seed=4, heading_deg=150.0)
+    loads = WaveLoads(sea, generic)
+    t = np.arange(0.0, 30.0, 0.5)
+    speed, depth = 3.0, 17.0
+    first, second = loads.along_track(t, speed, depth)
+    psi = sea.boat_heading
+    for i in (0, 7, len(t) - 1):
+        x = still(depth, psi)
+        x[0] = speed
+        x[6], x[7] = speed * t[i] * math.cos(psi), speed * t[i] * math.sin(psi)
+        g1, g2 = loads(t[i], x)
+        np.testing.assert_array_equal(first[i], g1)
+        np.testing.assert_array_equal(second[i], g2)
+    assert np.ptp(first[:, 2]) > 0.0                     # the heave load does change along the track
+    stacked = StackedSeaways([sea] * 10, generic)        # 10 boats: the all-cores kernel
+    x = np.tile(still(depth, psi), (10, 1))
+    times = np.linspace(0.0, 9.0, 10)
+    f1, f2 = np.empty((10, 6)), np.empty((10, 6))
+    stacked.loads(times, x, f1, f2)
+    for b in (0, 9):
+        np.testing.assert_array_equal(f1[b], loads(times[b], x[b])[0])

@@ -116,3 +116,25 @@ def test_without_duration_the_realisation_is_unchanged():
     assert a.n_components == b.n_components == 300
     np.testing.assert_array_equal(a.omega, b.omega)
     np.testing.assert_array_equal(a.phase, b.phase)
+
+
+@pytest.mark.parametrize("n_components", [300, 37])            # whole lanes; 2 lanes and a tail of 5
+def test_compiled_sums_equal_the_airy_sums_written_in_numpy(n_components):
+    """Elevation, pressure head and orbital velocity from the compiled lane sums against the
+    module docstring's formulas summed by numpy, over short-crested components, at the surface
+    and at depth, at many times and points."""
+    sea = Seaway.from_spectrum(3.25, 9.7, n_components=n_components, spreading=True, seed=5)
+    rng = np.random.default_rng(2)
+    t, x, y = rng.uniform(0, 600, 40), rng.uniform(-300, 300, 40), rng.uniform(-300, 300, 40)
+    d = rng.uniform(0, 40, 40)
+    theta = (sea.k * (np.outer(x, np.cos(sea.direction)) + np.outer(y, np.sin(sea.direction)))
+             - np.outer(t, sea.omega) + sea.phase)
+    decay = np.exp(-np.outer(d, sea.k))
+    a, aw = sea.amplitude, sea.amplitude * sea.omega
+    scale = a.sum()
+    np.testing.assert_allclose(sea.elevation(t, x, y), np.cos(theta) @ a, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(sea.pressure_head(t, x, y, d), (decay * np.cos(theta)) @ a, rtol=0,
+                               atol=1e-12 * scale)
+    down = sea.velocity(t, x, y, d)[:, 2]                         # down positive: minus the upward sin sum
+    np.testing.assert_allclose(down, -(decay * np.sin(theta)) @ aw, rtol=0, atol=1e-12 * aw.sum())
+    assert np.ptp(down) > 0.1 * aw.sum() / math.sqrt(n_components)    # a real signal, not zeros

@@ -1,0 +1,41 @@
+"""The installed ``subsim`` command (``cli.console_main``) as a user's shell runs it: a process
+that ends at once after ``main`` returns must still leave every output complete."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+from subsim_ctrl.recording import read_run
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def console(*argv: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``subsim ARGV`` in a fresh interpreter through the console entry, output captured (a pipe)."""
+    code = f"import sys; from subsim_ctrl.cli import console_main; sys.argv = ['subsim', *{list(argv)!r}]; console_main()"
+    return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def test_the_installed_command_is_the_console_entry():
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts["subsim"] == "subsim_ctrl.cli:console_main"
+
+
+def test_a_run_through_the_console_entry_leaves_a_complete_log_summary_and_output(tmp_path):
+    done = console("run", "periscope-depth", "--duration", "40", "--out", "pd.rrd", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.rstrip().endswith("pd.rrd")                # the last line reached the pipe
+    summary = (tmp_path / "pd.txt").read_text()
+    assert "depth error RMS [m]" in summary
+    run = read_run(tmp_path / "pd.rrd")                          # rerun flushed the whole file
+    assert run.t[-1] == 40.0 and len(run.t) == 401
+
+
+def test_bad_input_through_the_console_entry_exits_2_with_one_line(tmp_path):
+    done = console("run", "periscope-depth", "--boat", "genric", cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "genric" in done.stderr
+    assert not list(tmp_path.iterdir())                           # nothing written
