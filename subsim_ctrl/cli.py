@@ -341,8 +341,13 @@ def _cmd_run(args) -> int:
 
         live = LiveLog(out, run_metadata(scenario, model.boat, seaway), seaway, viewer=args.view)
         dt = scenario.dt
-        result = simulate(model, scenario, controllers, progress=_Progress(scenario.name, args.quiet),
-                          stream=lambda start, rows: live.send((start + np.arange(len(rows))) * dt, rows))
+        try:
+            result = simulate(model, scenario, controllers, progress=_Progress(scenario.name, args.quiet),
+                              stream=lambda start, rows: live.send((start + np.arange(len(rows))) * dt, rows))
+        except SimulationError as exc:                   # the streamed part is kept: finish the log
+            if exc.partial is not None:
+                exc.args = (f"{exc}\n  - the run up to then is in {live.close(exc.partial)}",)
+            raise
         path = live.close(result)
     else:
         try:
@@ -1010,30 +1015,37 @@ def main(argv: list[str] | None = None) -> int:
         warnings.showwarning = show
 
 
-if __name__ == "__main__":
-    sys.exit(main())
-
-
 def console_main() -> None:
     """The installed ``subsim`` command: :func:`main`, then end the process at once.
 
     Once ``main`` has returned, every output is written and closed (the writers flush and
-    disconnect their .rrd streams; summaries are closed by ``write_text``), so what is left of a
-    normal exit is the interpreter tearing down its modules: 0.1-0.3 s with the numerical
-    libraries and rerun loaded, paid after the user's work is done. The exit handlers still run
-    (rerun's shutdown among them) and the standard streams are flushed; then ``os._exit``. An
-    exception escaping ``main`` (``--debug``, or a bug) and argparse's exits (``--help``, a usage
-    error) leave the normal way, with their traceback or message.
+    disconnect their .rrd streams; summaries are closed by ``write_text``; campaign pools are
+    shut down), so what is left of a normal exit is the interpreter tearing down its modules:
+    0.1-0.3 s with the numerical libraries and rerun loaded, paid after the user's work is done.
+    The exit handlers still run (rerun's shutdown among them; ``atexit._run_exitfuncs`` is
+    CPython's own, private, call for it) and the standard streams are flushed; then
+    ``os._exit``. A reader that went away (``subsim scenarios | head -1``) gives 141, as in
+    ``main``. An exception escaping ``main`` (``--debug``, or a bug) and argparse's exits
+    (``--help``, a usage error) leave the normal way, with their traceback or message.
     """
     import atexit
     import os
 
     status = main()
+    status = status if isinstance(status, int) else 0
     atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):          # a closed or broken pipe: nothing more to say
-            pass
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:                 # the reader left: what main gives for a broken pipe
+        status = 141
+    except (OSError, ValueError):           # stdout closed: nothing more can be said there
+        pass
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
     os._exit(status)
 
+
+if __name__ == "__main__":
+    console_main()

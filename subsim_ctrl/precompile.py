@@ -4,9 +4,10 @@ Run:  python -m subsim_ctrl.precompile      (``make`` runs it right after ``pip 
 
 Every kernel is ``@numba.njit(cache=True)``: compiled the first time it is called, then
 loaded from the cache (the folder :mod:`subsim_ctrl.kernel_cache` names, or
-``NUMBA_CACHE_DIR``) by every later process. Without this step a newcomer's first ``subsim run`` would spend about 30 s
-compiling inside the run. This module calls each compiled path once on a few seconds of the
-built-in cases, so that the first real run starts from the cache:
+``NUMBA_CACHE_DIR``) by every later process. Without this step a newcomer's first
+``subsim run`` would spend about 30 s compiling inside the run. This module calls each
+compiled path once on a few seconds of the built-in cases, so that the first real run starts
+from the cache:
 
 * a single run (the serial compiled loop, seaway forcing, every signal recorded) and its run
   log (the sea-surface patches), into a temporary folder;

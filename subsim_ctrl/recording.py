@@ -32,7 +32,6 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from time import time_ns
 
 import numpy as np
 import pyarrow as pa
@@ -49,6 +48,7 @@ SEA_FRAME_PERIOD = 10.0     # s between sea-surface frames
 SEA_PATCH_HALF = 90.0       # m
 SEA_GRID = 13
 SEA_COLOUR = np.array([40, 120, 200, 110], dtype=np.uint8)      # RGBA
+SEA_COLOUR.setflags(write=False)
 KNOT = 1852 / 3600
 G = 9.81
 
@@ -358,7 +358,7 @@ class _RunWriter:
 
     def _sea_frames(self, times: np.ndarray, centres: np.ndarray) -> None:
         """Sea-surface patches at ``times`` (k,) [s] around ``centres`` (k, 3) [m]: one mesh per
-        time, all sent at once (one elevation call, one chunk; log_time as ``log`` would set it)."""
+        time on the simulation timeline, all sent at once (one elevation call, one chunk)."""
         g = np.linspace(-SEA_PATCH_HALF, SEA_PATCH_HALF, SEA_GRID)
         gx, gy = np.meshgrid(g, g, indexing="ij")
         xs, ys = centres[:, :1] + gx.ravel(), centres[:, 1:2] + gy.ravel()          # (k, SEA_GRID^2)
@@ -369,8 +369,7 @@ class _RunWriter:
                    .partition([SEA_GRID ** 2] * k),
                    *rr.Mesh3D.columns(triangle_indices=np.tile(self.tri, (k, 1))).partition([len(self.tri)] * k),
                    *rr.Mesh3D.columns(albedo_factor=np.tile(SEA_COLOUR, (k, 1)))]
-        log_time = rr.TimeColumn("log_time", timestamp=np.full(k, time_ns()).astype("datetime64[ns]"))
-        self.rec.send_columns("world/sea", indexes=_times(times) + [log_time], columns=columns)
+        self.rec.send_columns("world/sea", indexes=_times(times), columns=columns)
 
     def finish(self, result: RunResult, report: str | None = None, kind: str | None = None) -> None:
         rec, t = self.rec, result.t

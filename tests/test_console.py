@@ -3,6 +3,8 @@ that ends at once after ``main`` returns must still leave every output complete.
 
 from __future__ import annotations
 
+import os
+import shlex
 import subprocess
 import sys
 import tomllib
@@ -13,10 +15,20 @@ from subsim_ctrl.recording import read_run
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def console(*argv: str, cwd: Path) -> subprocess.CompletedProcess:
-    """``subsim ARGV`` in a fresh interpreter through the console entry, output captured (a pipe)."""
+def command(argv) -> list[str]:
+    """``subsim ARGV`` in a fresh interpreter through the console entry."""
     code = f"import sys; from subsim_ctrl.cli import console_main; sys.argv = ['subsim', *{list(argv)!r}]; console_main()"
-    return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=300)
+    return [sys.executable, "-c", code]
+
+
+#: Python's own buffering (a pipe is block-buffered): without this a missing flush would go unseen
+#: on a machine that sets PYTHONUNBUFFERED.
+BUFFERED = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+
+
+def console(*argv: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``subsim ARGV`` through the console entry, its output captured (a pipe)."""
+    return subprocess.run(command(argv), cwd=cwd, env=BUFFERED, capture_output=True, text=True, timeout=300)
 
 
 def test_the_installed_command_is_the_console_entry():
@@ -39,3 +51,13 @@ def test_bad_input_through_the_console_entry_exits_2_with_one_line(tmp_path):
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "genric" in done.stderr
     assert not list(tmp_path.iterdir())                           # nothing written
+
+
+def test_a_reader_that_leaves_early_gives_141_as_main_does(tmp_path):
+    """``subsim scenarios | true``: the reader is gone when the buffered listing is flushed at the
+    end; the status is main's 141 for a broken pipe, and nothing is printed about it."""
+    line = " ".join(shlex.quote(a) for a in command(["scenarios"])) + ' | true; exit "${PIPESTATUS[0]}"'
+    done = subprocess.run(["bash", "-c", line], cwd=tmp_path, env=BUFFERED, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 141
+    assert done.stderr == ""

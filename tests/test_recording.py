@@ -303,3 +303,28 @@ def test_parameters_document_is_json(jam, tmp_path):
     doc = json.loads(rb.column(next(n for n in rb.schema.names if n.endswith(":text"))).to_pylist()[0][0])
     assert doc["signals"] and doc["metadata"]["scenario"] == "sternplane-jam"
     assert pa is not None
+
+
+def test_sea_frames_are_the_seaway_surface_around_the_boat(model, tmp_path):
+    """One sea-surface patch every SEA_FRAME_PERIOD s on the simulation timeline, centred on the
+    boat, its vertices at the seaway's elevation there (z down: -eta), one colour per frame."""
+    from subsim_ctrl.recording import SEA_FRAME_PERIOD, SEA_GRID, SEA_PATCH_HALF, write_run
+
+    s = load_scenario("periscope-depth").replace(duration=35.0)
+    result = simulate(model, s, design_for(model, s))
+    seaway = seaway_for(s)
+    path = write_run(result, tmp_path / "pd.rrd", seaway)
+    (rb,) = entity_rows(path, "/world/sea")
+    times = rb.column("sim_time").cast(pa.int64()).to_numpy() / 1e9
+    np.testing.assert_allclose(times, np.arange(0.0, 35.0, SEA_FRAME_PERIOD))
+    assert "log_time" not in rb.schema.names
+    vertices = rb.column(next(n for n in rb.schema.names if n.endswith(":vertex_positions"))).to_pylist()
+    colours = rb.column(next(n for n in rb.schema.names if n.endswith(":albedo_factor"))).to_pylist()
+    assert [len(v) for v in vertices] == [SEA_GRID ** 2] * len(times) and all(len(c) == 1 for c in colours)
+    for frame, t in zip(vertices, times):
+        v = np.array(frame)
+        i = int(round(t / s.dt))
+        centre = result.data[i, [result.signals.index("x"), result.signals.index("y")]]
+        assert v[:, :2].min(axis=0) == pytest.approx(centre - SEA_PATCH_HALF, abs=1e-3)
+        np.testing.assert_allclose(-v[:, 2], seaway.elevation(t, v[:, 0], v[:, 1]), atol=1e-5)
+    assert np.ptp(np.array(vertices[1])[:, 2]) > 0.5              # a real seaway, not a flat patch

@@ -82,6 +82,8 @@ def least_squares(fun: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, xtol:
     x = np.array(x0, dtype=float)
     f = np.asarray(fun(x), dtype=float)
     nfev = 1
+    if x.size == 0:                                    # nothing to solve for: f is what it is
+        return LeastSquaresResult(x, f, nfev)
     fnorm = _norm(f)
     scale, radius, damping, first = None, 0.0, 0.0, True
     while np.isfinite(fnorm) and fnorm > 0:
@@ -174,7 +176,8 @@ def _damped_step(s: np.ndarray, c: np.ndarray, Vt: np.ndarray, radius: float,
 
 
 def _norm(v: np.ndarray) -> float:
-    """Euclidean norm of (k,) ``v``; inf if it overflows or is not finite."""
+    """Euclidean norm of (k,) ``v``; inf if it overflows or is not finite. Unscaled (MINPACK's
+    enorm scales against under- and overflow): fine for residuals between 1e-150 and 1e150."""
     with np.errstate(over="ignore", invalid="ignore"):
         norm = float(np.sqrt(v @ v))
     return norm if np.isfinite(norm) else np.inf

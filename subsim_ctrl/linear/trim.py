@@ -184,7 +184,7 @@ def solve_trim(model, spec: TrimSpec, guess: dict | None = None, check_limits: b
         x, u = _unpack(spec, z * scale)
         return residual_vector(model, spec, x, u)
 
-    sol = least_squares(fun, start / scale, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+    sol = least_squares(fun, start / scale)          # tolerances 1e-15, budget 2000 evaluations
     x, u = _unpack(spec, sol.x * scale)
     xdot = model.rhs(0.0, x, u)
     residual = np.zeros(N_STATES)

@@ -471,10 +471,12 @@ class StackedSeaways:
         ones); ``serial`` keeps a large batch on one core (no thread start-up)."""
         st = self.strips
         index = self.index if index is None else index
-        times = np.broadcast_to(np.asarray(t, dtype=float), (len(x),))
+        # a fresh writable copy: one argument type for the kernels whatever t was (a read-only
+        # view would be another signature, compiled again)
+        times = np.array(np.broadcast_to(np.asarray(t, dtype=float), (len(x),)))
         kernel = _wave_loads_parallel if len(x) >= PARALLEL_BATCH and not serial else _wave_loads_serial
-        kernel(np.ascontiguousarray(times), x, index, self.omega, self.k, self.cosd, self.sind, self.phase, self.table,
-               st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac, out1, out2)
+        kernel(times, x, index, self.omega, self.k, self.cosd, self.sind, self.phase,
+               self.table, st.xi0, st.dxi, st.S, st.m_a, st.dm_a, st.rho, st.appendages, self.app_fac, out1, out2)
 
     def heads(self, t: float, north, east, depth, second_order: bool = False) -> np.ndarray:
         """Pressure head (or, at depth 0, elevation) [m] at one point per boat (n,)."""

@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import ScenarioError
 from . import spectra
 from .seastates import sea_state
+from .loads import LANES, lane_row_total
 from .trig import exp, sincos
 
 DEFAULT_COMPONENTS = 300
@@ -67,37 +68,29 @@ def _point_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
     return s
 
 
-#: Partial sums of a component series: component i goes to lane i mod _LANES, each lane summed
-#: in component order and the lanes added in order, so the order is fixed by this code and the
-#: lane loop vectorises (no reassociation needed; as the wave-load kernels, ``loads.LANES``).
-_LANES = 16
-
-
 @numba.njit(cache=True, fastmath={"contract", "nsz"})
 def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
     """out[j] = sum_i weights_i e^{-k_i d_j} f(theta_ij), f = cos or sin, at points j (flat arrays).
 
-    The components are summed in _LANES partial sums (the last m mod _LANES one by one after
-    them): the vectorised sine, cosine and exponential of ``trig`` then take 4 components at a
-    time. A sea-surface patch of 169 points on 300 components, 61 times for a 600 s log, costs
-    about 9 ms rather than 35 ms in the scalar loop.
+    The components are summed in the wave loads' fixed lane order (``loads.LANES`` partial sums,
+    each in component order, added in lane order; the last m mod LANES components one by one
+    after them), so the vectorised sine, cosine and exponential of ``trig`` take several
+    components at a time and the result does not depend on how the loop was compiled.
     """
     m = weights.shape[0]
-    whole = m - m % _LANES
-    lanes = np.empty(_LANES)
+    whole = m - m % LANES
+    lanes = np.empty(LANES)
     for j in range(x.shape[0]):
         xj, yj, tj = x[j], y[j], t[j]
         dj = max(d[j], 0.0)
-        for ln in range(_LANES):
+        for ln in range(LANES):
             lanes[ln] = 0.0
-        for ib in range(0, whole, _LANES):
-            for ln in range(_LANES):
+        for ib in range(0, whole, LANES):
+            for ln in range(LANES):
                 i = ib + ln
                 sn, cs = sincos(kx[i] * xj + ky[i] * yj - omega[i] * tj + phase[i])
                 lanes[ln] += weights[i] * exp(-k[i] * dj) * (sn if use_sin else cs)
-        s = 0.0
-        for ln in range(_LANES):
-            s += lanes[ln]
+        s = lane_row_total(lanes, 0)
         for i in range(whole, m):
             sn, cs = sincos(kx[i] * xj + ky[i] * yj - omega[i] * tj + phase[i])
             s += weights[i] * exp(-k[i] * dj) * (sn if use_sin else cs)

@@ -40,7 +40,7 @@ def test_converges_on_steady_turn(generic_model):
         assert tp.value(name) == pytest.approx(value, rel=1e-9), name
 
 
-def test_under_determined_trim_converges_near_its_start(generic_model):
+def test_under_determined_trim_converges(generic_model):
     # level flight with pitch freed as well: 8 unknowns, 7 equations, a line of trims
     spec = level_flight(generic_model, 8 * KN, 50.0)
     spec = dataclasses.replace(spec, free=spec.free + ("theta",),
@@ -57,3 +57,60 @@ def test_minimum_norm_and_nonlinear_problems():
     np.testing.assert_allclose(rosenbrock.x, [1.0, 1.0], rtol=1e-14)
     no_root = least_squares(lambda x: np.array([x[0] ** 2 + 1.0]), np.array([1.0]))
     assert abs(no_root.x[0]) < 1e-6 and no_root.nfev < 100      # stops at the least-squares minimum
+
+
+#: Moré, Garbow & Hillstrom (1981), "Testing unconstrained optimization software", ACM TOMS 7:
+#: problems 1 (Rosenbrock), 7 (helical valley), 13 (Powell singular), 2 (Freudenstein-Roth, whose
+#: start leads to a non-zero local minimum), and 8 (Bard: more equations than unknowns).
+_BARD_Y = np.array([0.14, 0.18, 0.22, 0.25, 0.29, 0.32, 0.35, 0.39, 0.37, 0.58, 0.73, 0.96, 1.34, 2.10, 4.39])
+
+
+def _helical(x):
+    theta = np.arctan2(x[1], x[0]) / (2 * np.pi)
+    return np.array([10 * (x[2] - 10 * theta), 10 * (np.hypot(x[0], x[1]) - 1), x[2]])
+
+
+def _bard(x):
+    u = np.arange(1.0, 16.0)
+    v, w = 16.0 - u, np.minimum(u, 16.0 - u)
+    return _BARD_Y - (x[0] + u / (v * x[1] + w * x[2]))
+
+
+MGH = {
+    "rosenbrock": (lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]), [-1.2, 1.0]),
+    "helical valley": (_helical, [-1.0, 0.0, 0.0]),
+    "powell singular": (lambda x: np.array([x[0] + 10 * x[1], np.sqrt(5) * (x[2] - x[3]),
+                                            (x[1] - 2 * x[2]) ** 2, np.sqrt(10) * (x[0] - x[3]) ** 2]),
+                        [3.0, -1.0, 0.0, 1.0]),
+    "freudenstein-roth": (lambda x: np.array([-13 + x[0] + ((5 - x[1]) * x[1] - 2) * x[1],
+                                              -29 + x[0] + ((x[1] + 1) * x[1] - 14) * x[1]]), [0.5, -2.0]),
+    "bard": (_bard, [1.0, 1.0, 1.0]),
+}
+
+
+@pytest.mark.parametrize("name", list(MGH))
+def test_matches_minpack_through_scipy_on_the_classic_problems(name):
+    """The same method as MINPACK's lmder (scipy's least_squares 'lm', forward differences, the
+    same tolerances): the same minimum (the cost to 1e-12; the point to 1e-6 of its size, as far as
+    the flat valleys of the non-zero minima define it) and as many evaluations, give or take two."""
+    import scipy.optimize
+
+    fun, x0 = MGH[name]
+    ours = least_squares(fun, np.array(x0))
+    ref = scipy.optimize.least_squares(fun, np.array(x0), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                                       max_nfev=2000)
+    np.testing.assert_allclose(ours.x, ref.x, rtol=0, atol=1e-6 * max(1.0, np.abs(ref.x).max()))
+    assert 0.5 * ours.fun @ ours.fun == pytest.approx(ref.cost, rel=1e-12, abs=1e-30)
+    assert abs(ours.nfev - ref.nfev) <= 2
+
+
+def test_a_solution_start_a_dead_variable_and_the_budget():
+    at_root = least_squares(lambda x: np.array([x[0] - 1.0, x[1] + 2.0]), np.array([1.0, -2.0]))
+    assert at_root.nfev == 1 and np.array_equal(at_root.x, [1.0, -2.0])
+    dead = least_squares(lambda x: np.array([x[0] - 3.0, 2 * (x[0] - 3.0)]), np.array([0.0, 7.0]))
+    assert dead.x[0] == pytest.approx(3.0, rel=1e-14) and dead.x[1] == 7.0     # x[1] is not in f: untouched
+    budget = least_squares(lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]), np.array([-1.2, 1.0]),
+                           max_nfev=3)
+    assert budget.nfev == 3 and abs(budget.x[0] - 1.0) > 0.1                     # stopped by the budget
+    nothing = least_squares(lambda x: np.array([0.5]), np.zeros(0))
+    assert nothing.nfev == 1 and nothing.x.size == 0

@@ -118,7 +118,7 @@ def test_without_duration_the_realisation_is_unchanged():
     np.testing.assert_array_equal(a.phase, b.phase)
 
 
-@pytest.mark.parametrize("n_components", [300, 37])            # whole lanes; 2 lanes and a tail of 5
+@pytest.mark.parametrize("n_components", [5, 16, 37, 300])     # tail only; one lane block; 2 and a tail; 18 and 12
 def test_compiled_sums_equal_the_airy_sums_written_in_numpy(n_components):
     """Elevation, pressure head and orbital velocity from the compiled lane sums against the
     module docstring's formulas summed by numpy, over short-crested components, at the surface
@@ -138,3 +138,5 @@ def test_compiled_sums_equal_the_airy_sums_written_in_numpy(n_components):
     down = sea.velocity(t, x, y, d)[:, 2]                         # down positive: minus the upward sin sum
     np.testing.assert_allclose(down, -(decay * np.sin(theta)) @ aw, rtol=0, atol=1e-12 * aw.sum())
     assert np.ptp(down) > 0.1 * aw.sum() / math.sqrt(n_components)    # a real signal, not zeros
+    calm = Seaway.calm()                                          # no components at all
+    assert not np.any(calm.elevation(t, x, y)) and not np.any(calm.velocity(t, x, y, d))
