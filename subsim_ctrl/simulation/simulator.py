@@ -65,12 +65,22 @@ def rpm_value(order, boat) -> float:
     return float(order)
 
 
+#: Distribution name -> the module whose ``__version__`` it is (read there when the module is
+#: already imported: a metadata lookup scans the installed distributions, ~2 ms each).
+_MODULE_OF = {"numpy": "numpy", "scipy": "scipy", "rerun-sdk": "rerun", "numba": "numba"}
+
+
 @functools.lru_cache(maxsize=1)
 def _versions() -> tuple:
     import importlib.metadata as md
+    import sys
 
     out = []
     for pkg in ("subsim-ctrl", "numpy", "scipy", "control", "filterpy", "rerun-sdk", "numba"):
+        loaded = sys.modules.get(_MODULE_OF.get(pkg, ""))
+        if isinstance(getattr(loaded, "__version__", None), str):
+            out.append((pkg, loaded.__version__))
+            continue
         try:
             out.append((pkg, md.version(pkg)))
         except md.PackageNotFoundError:

@@ -100,3 +100,16 @@ def test_log_holds_the_entities_and_review_equals_memory(pd_run, pd_scenario, tm
             assert math.isnan(recomputed[key])
         else:
             assert recomputed[key] == value, key
+
+
+def test_the_run_records_the_installed_versions():
+    """What a run stores as the versions it depends on is what is installed (read from the
+    loaded modules where it can be, from the distributions' metadata otherwise)."""
+    import importlib.metadata as md
+
+    from subsim_ctrl.simulation.simulator import versions
+
+    recorded = versions()
+    assert set(recorded) == {"subsim-ctrl", "numpy", "scipy", "control", "filterpy", "rerun-sdk", "numba"}
+    for pkg, version in recorded.items():
+        assert version == md.version(pkg), pkg
