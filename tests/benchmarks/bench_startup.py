@@ -26,7 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
-RUNS = 5
+RUNS = 9
 BIN = Path(sys.executable).parent
 FLOOR = [sys.executable, "-c", "import numpy, scipy.linalg, numba, rerun"]
 
