@@ -97,17 +97,6 @@ def _series(t, x, y, d, weights, kx, ky, k, omega, phase, use_sin, out):
         out[j] = s
 
 
-@numba.njit(cache=True, fastmath={"contract", "nsz"})
-def _heads(t, x, y, d, amp, k, kx, ky, omega, phase, out):
-    """First-order pressure head sum a e^{-k d} cos(theta) at points (n,) -> out (n,)."""
-    for j in range(x.shape[0]):
-        s = 0.0
-        dj = max(d[j], 0.0)
-        for i in range(amp.shape[0]):
-            s += amp[i] * math.exp(-k[i] * dj) * sincos(kx[i] * x[j] + ky[i] * y[j] - omega[i] * t + phase[i])[1]
-        out[j] = s
-
-
 def _cos2_directions(rng: np.random.Generator, n: int) -> np.ndarray:
     """n directions from the cos^2 spreading function M(mu) = (2/pi) cos^2(mu), |mu| <= pi/2."""
     mu = np.linspace(-math.pi / 2, math.pi / 2, 2001)
@@ -230,7 +219,7 @@ class Seaway:
         arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
                                        ((t, x, y, 0.0) if depth is None else (t, x, y, depth))))
         shape = arrays[0].shape
-        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+        flat = [np.array(a).reshape(-1) for a in arrays]      # fresh writable copies: one kernel signature
         out = np.empty(flat[0].size)
         kx, ky = self._kxy
         _series(flat[0], flat[1], flat[2], flat[3], np.ascontiguousarray(weights, dtype=float), kx, ky,
@@ -246,15 +235,6 @@ class Seaway:
 
     def pressure_head(self, t, x, y, depth) -> np.ndarray:
         """First-order dynamic pressure head p_d / (rho g) [m] at ``depth`` [m, down positive]."""
-        if np.ndim(t) == 0 and np.size(x) <= 16:      # a few points at one time: the sensor's case
-            xs, ys, ds = (np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=float),
-                                                               np.broadcast_shapes(np.shape(x), np.shape(y),
-                                                                                   np.shape(depth)))).reshape(-1)
-                          for a in (x, y, depth))
-            out = np.empty(xs.size)
-            kx, ky = self._kxy
-            _heads(float(t), xs, ys, ds, self.amplitude, self.k, kx, ky, self.omega, self.phase, out)
-            return out.reshape(np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(depth)))
         return self._sum(self.amplitude, t, x, y, np.maximum(depth, 0.0))
 
     def point_head(self, t: float, x: float, y: float, depth: float, second_order: bool = False) -> float:

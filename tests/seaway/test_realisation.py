@@ -135,6 +135,8 @@ def test_compiled_sums_equal_the_airy_sums_written_in_numpy(n_components):
     np.testing.assert_allclose(sea.elevation(t, x, y), np.cos(theta) @ a, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(sea.pressure_head(t, x, y, d), (decay * np.cos(theta)) @ a, rtol=0,
                                atol=1e-12 * scale)
+    one_by_one = [sea.pressure_head(t[j], x[j], y[j], d[j]) for j in (0, 17, 39)]   # the sensor's call
+    np.testing.assert_array_equal(one_by_one, sea.pressure_head(t, x, y, d)[[0, 17, 39]])  # same sums, same bits
     down = sea.velocity(t, x, y, d)[:, 2]                         # down positive: minus the upward sin sum
     np.testing.assert_allclose(down, -(decay * np.sin(theta)) @ aw, rtol=0, atol=1e-12 * aw.sum())
     assert np.ptp(down) > 0.1 * aw.sum() / math.sqrt(n_components)    # a real signal, not zeros
