@@ -11,6 +11,11 @@ subsim_ctrl.precompile``).
 
 Imported by ``subsim_ctrl`` and ``controllers`` before any kernel is defined. A user's own
 ``NUMBA_CACHE_DIR`` is respected (then keeping it consistent is the user's choice).
+
+It also sets the one code-generation choice the kernels need (:func:`configure_vectors`): on
+CPUs with AVX-512, LLVM's tuning for recent Intel cores keeps vectors at 256 bits; the wave
+kernels (sines, cosines, exponentials and sums over 300 components) run faster at 512. The
+results do not change: every sum's order is written in the code (``seaway.loads.LANES``).
 """
 
 from __future__ import annotations
@@ -75,4 +80,30 @@ def configure() -> Path | None:
     return folder
 
 
+#: The LLVM feature that keeps vectors at 256 bits on AVX-512 CPUs, switched off.
+WIDE_VECTORS = "-prefer-256-bit"
+
+
+def configure_vectors() -> str | None:
+    """On a CPU with AVX-512, compile with 512-bit vectors: numba's CPU features become the
+    host's plus WIDE_VECTORS. Returns the features set, or None (no AVX-512, or the user set
+    NUMBA_CPU_NAME or NUMBA_CPU_FEATURES: theirs is kept). numba keys its cached kernels by the
+    features, so kernels compiled either way never mix."""
+    if os.environ.get("NUMBA_CPU_FEATURES") or os.environ.get("NUMBA_CPU_NAME"):
+        return None
+    import llvmlite.binding as llvm
+
+    host = llvm.get_host_cpu_features().flatten()
+    if "+avx512f" not in host.split(","):
+        return None
+    features = f"{host},{WIDE_VECTORS}"
+    os.environ["NUMBA_CPU_FEATURES"] = features
+    if "numba" in sys.modules:           # numba read its configuration on import
+        import numba
+
+        numba.config.CPU_FEATURES = features
+    return features
+
+
 CACHE_DIR = configure()
+CPU_FEATURES = configure_vectors()

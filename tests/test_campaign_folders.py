@@ -26,12 +26,12 @@ def _campaign(folder, *extra):
     return [sys.executable, "-m", "subsim_ctrl.cli", "campaign", *SMALL, *extra, "--out", str(folder), "--quiet"]
 
 
-def _start_and_wait_for_chunks(folder, n: int) -> subprocess.Popen:
+def _start_and_wait_for_chunks(folder, n: int, *extra) -> subprocess.Popen:
     """A campaign started in its own process, returned once n chunks are on disk."""
-    proc = subprocess.Popen(_campaign(folder), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(_campaign(folder, *extra), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(list((folder / "chunks").glob("*.parquet"))) < n:
-        time.sleep(0.2)
+        time.sleep(0.02)
     return proc
 
 
@@ -82,7 +82,9 @@ def test_grid_flags_with_resume_must_match(tmp_path, capsys):
 
 def test_ctrl_c_says_what_was_kept_and_how_to_resume(tmp_path):
     folder = tmp_path / "c"
-    proc = _start_and_wait_for_chunks(folder, 1)
+    # 80 cases, so that the campaign is still running when the signal comes (6 could all finish
+    # between the first chunk and the signal); the interrupt makes the size cost nothing
+    proc = _start_and_wait_for_chunks(folder, 1, "--seeds", "40")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err

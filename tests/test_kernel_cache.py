@@ -1,8 +1,12 @@
-"""The kernel cache folder follows the kernel sources: an edit to any of them starts a fresh cache."""
+"""The kernel cache folder follows the kernel sources: an edit to any of them starts a fresh cache;
+AVX-512 machines compile with 512-bit vectors, to the same results."""
 
 import os
 import subprocess
 import sys
+
+import numpy as np
+import pytest
 
 from subsim_ctrl import kernel_cache
 
@@ -46,3 +50,51 @@ def test_a_users_own_cache_folder_is_respected(tmp_path):
     code = "import numba, subsim_ctrl.kernel_cache as k; print(k.CACHE_DIR); print(numba.config.CACHE_DIR)"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["None", str(tmp_path / "mine")]
+
+
+def _host_features() -> str:
+    import llvmlite.binding as llvm
+
+    return llvm.get_host_cpu_features().flatten()
+
+
+def test_wide_vectors_on_avx512_hosts_and_a_users_features_are_kept(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+    code = "import numba, subsim_ctrl.kernel_cache as k; print(k.CPU_FEATURES); print(numba.config.CPU_FEATURES)"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    ours, numbas = out.stdout.split()
+    host = _host_features()
+    if "+avx512f" in host.split(","):
+        assert ours == numbas == f"{host},{kernel_cache.WIDE_VECTORS}"
+    else:
+        assert ours == numbas == "None"
+    mine = dict(env, NUMBA_CPU_FEATURES=host)
+    out = subprocess.run([sys.executable, "-c", code], env=mine, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["None", host]
+
+
+def test_wave_loads_do_not_depend_on_the_vector_width(tmp_path):
+    """The loads' sums are ordered in the code, so 256- and 512-bit builds agree to the last bit."""
+    host = _host_features()
+    if "+avx512f" not in host.split(","):
+        pytest.skip("no AVX-512 on this machine: one vector width only")
+    code = ("import sys, numpy as np, subsim_ctrl as sc\n"
+            "from subsim_ctrl.seaway.loads import WaveLoads\n"
+            "from subsim_ctrl.simulation.scenario import load_scenario\n"
+            "from subsim_ctrl.simulation.simulator import seaway_for\n"
+            "rng = np.random.default_rng(3)\n"
+            "x = np.zeros((40, 12)); x[:, 0] = 3; x[:, 6:8] = rng.uniform(-90, 90, (40, 2))\n"
+            "x[:, 8] = rng.uniform(4, 30, 40); x[:, 9:] = rng.uniform(-0.3, 0.3, (40, 3))\n"
+            "w = WaveLoads(seaway_for(load_scenario('periscope-depth').replace(sea_state=4)), sc.load_boat('generic'))\n"
+            "np.save(sys.argv[1], np.concatenate(w(7.3, x)))\n")
+    runs = {}
+    for name, features in (("wide", None), ("narrow", host)):
+        env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / name)
+        if features:
+            env["NUMBA_CPU_FEATURES"] = features
+        path = tmp_path / f"{name}.npy"
+        subprocess.run([sys.executable, "-c", code, str(path)], env=env, check=True)
+        runs[name] = np.load(path)
+    assert np.isfinite(runs["wide"]).all() and np.abs(runs["wide"]).max() > 0
+    assert np.array_equal(runs["wide"], runs["narrow"])

@@ -36,6 +36,7 @@ import numba
 import numpy as np
 
 from ..layout import N_FORCES, N_STATES
+from .simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, rotate
 from .trig import exp, sincos
 
 N_STATIONS = 16
@@ -97,7 +98,8 @@ _FASTMATH = {"contract", "nsz"}     # no "reassoc": see LANES
 #: in-process and cached kernels rounded differently and a campaign case differed on a Dask
 #: worker); and the lane loop is an element-wise loop, which LLVM's loop vectoriser takes (numba
 #: leaves its SLP vectoriser off, so nothing else would vectorise here). 16 is the shortest
-#: loop it vectorises when it must check the arrays for overlap.
+#: loop it vectorises when it must check the arrays for overlap. The station sums, most of
+#: the work, keep the same lanes in vector registers instead (``simd.lane_dots``).
 LANES = 16
 
 
@@ -120,7 +122,7 @@ def component_table(amp, omega, k, cosd, sind) -> np.ndarray:
     aws = aw * sind
     rows = (awc, aws, -(aw * omega), awc * k, aws * k, aw, awc * omega, aws * omega, aw * k)
     m = amp.shape[-1]
-    table = np.zeros(amp.shape[:-1] + (9, padded(m)))
+    table = aligned_zeros(amp.shape[:-1] + (9, padded(m)))
     for r, row in enumerate(rows):
         table[..., r, :m] = row
     return table
@@ -135,48 +137,9 @@ def lane_row_total(lanes, row):
     return total
 
 
-@numba.njit(inline="always", fastmath=_FASTMATH)
-def station_sums(table, pr, pi, m_pad, lanes, out):
-    """The nine sums out[r] = sum_i table[r, i] * (pr[i] for r < 5, else pi[i]) over i < m_pad.
-
-    LANES partial sums per row in ``lanes`` (9 LANES,), each in component order, then added in
-    lane order (see LANES). The main loop takes two components per lane at a time (one load
-    and store of the partial sum for two products: half the memory traffic); it adds them in
-    the same order as one at a time, so the result is the same to the last bit.
-    """
-    for q in range(9 * LANES):
-        lanes[q] = 0.0
-    ib = 0
-    while ib + 2 * LANES <= m_pad:
-        for ln in range(LANES):
-            i = ib + ln
-            j = i + LANES
-            c, s, c2, s2 = pr[i], pi[i], pr[j], pi[j]
-            lanes[ln] = (lanes[ln] + table[0, i] * c) + table[0, j] * c2
-            lanes[LANES + ln] = (lanes[LANES + ln] + table[1, i] * c) + table[1, j] * c2
-            lanes[2 * LANES + ln] = (lanes[2 * LANES + ln] + table[2, i] * c) + table[2, j] * c2
-            lanes[3 * LANES + ln] = (lanes[3 * LANES + ln] + table[3, i] * c) + table[3, j] * c2
-            lanes[4 * LANES + ln] = (lanes[4 * LANES + ln] + table[4, i] * c) + table[4, j] * c2
-            lanes[5 * LANES + ln] = (lanes[5 * LANES + ln] + table[5, i] * s) + table[5, j] * s2
-            lanes[6 * LANES + ln] = (lanes[6 * LANES + ln] + table[6, i] * s) + table[6, j] * s2
-            lanes[7 * LANES + ln] = (lanes[7 * LANES + ln] + table[7, i] * s) + table[7, j] * s2
-            lanes[8 * LANES + ln] = (lanes[8 * LANES + ln] + table[8, i] * s) + table[8, j] * s2
-        ib += 2 * LANES
-    if ib < m_pad:                       # an odd number of lane blocks: the last one alone
-        for ln in range(LANES):
-            i = ib + ln
-            c, s = pr[i], pi[i]
-            lanes[ln] += table[0, i] * c
-            lanes[LANES + ln] += table[1, i] * c
-            lanes[2 * LANES + ln] += table[2, i] * c
-            lanes[3 * LANES + ln] += table[3, i] * c
-            lanes[4 * LANES + ln] += table[4, i] * c
-            lanes[5 * LANES + ln] += table[5, i] * s
-            lanes[6 * LANES + ln] += table[6, i] * s
-            lanes[7 * LANES + ln] += table[7, i] * s
-            lanes[8 * LANES + ln] += table[8, i] * s
-    for r in range(9):
-        out[r] = lane_row_total(lanes, r)
+#: The five rows on the phasor's real part and the four on its imaginary part (see component_table).
+_COS_ROWS = lane_dots((0, 1, 2, 3, 4), LANES)
+_SIN_ROWS_ROTATE = lane_dots_rotating((5, 6, 7, 8), LANES)
 
 
 @numba.njit(inline="always", fastmath=_FASTMATH)
@@ -242,7 +205,9 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
     m_pad = padded(m)
     # phasor e^{-k d + i theta} at the first station (pr, pi) and its ratio between stations
     # (sr, si); the padding lanes are zero and add exactly nothing
-    work = np.zeros((4, m_pad))
+    buf = np.zeros(4 * m_pad + ALIGN // 8)
+    start = (-buf.ctypes.data % ALIGN) // 8          # rows on cache lines, as aligned_zeros
+    work = buf[start:start + 4 * m_pad].reshape((4, m_pad))
     pr, pi, sr, si = work[0], work[1], work[2], work[3]
     for i in range(m):
         ki = k[i]
@@ -259,19 +224,22 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
         sr[i] = smag * cs
         si[i] = smag * ss
     sums = np.empty(9)
-    lanes = np.empty(9 * LANES)
+    lanes = np.empty(3 * LANES)
     F1 = np.zeros(6)
     F2 = np.zeros(6)
     app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
     for j in range(n_st):
         xi = xi0 + j * dxi
         if Z0 + R20 * xi >= 0.0:     # a section whose centre is above the mean surface takes no load
-            station_sums(table, pr, pi, m_pad, lanes, sums)
-            vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
-            wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]
+            # the nine sums (see component_table): on pr first, then on pi with the phasor stepped to
+            # the next station; the appendages in between read this station's phasor
+            _COS_ROWS(table, pr, m_pad, sums[:5])
             for a in range(n_app):
                 if int(apps[a, 0]) == j and Z0 + R20 * apps[a, 3] + R22 * apps[a, 4] >= 0.0:
                     appendage_sums(table, pr, pi, app_fac[a], m_pad, lanes, app_v[a])
+            _SIN_ROWS_ROTATE(table, pr, pi, sr, si, m_pad, sums[5:])
+            vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
+            wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]
             # earth vectors (down positive) -> body: v_b = R^T v_e
             vz = -wu
             az = -au
@@ -298,10 +266,8 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
             F2[2] += mass * c2z * dxi
             F2[4] -= xi * mass * c2z * dxi
             F2[5] += xi * mass * c2y * dxi
-        for i in range(m_pad):
-            c = pr[i] * sr[i] - pi[i] * si[i]
-            pi[i] = pr[i] * si[i] + pi[i] * sr[i]
-            pr[i] = c
+        else:
+            rotate(pr, pi, sr, si, m_pad)          # the phasor to the next station, as above
     for a in range(n_app):
         vx, vy, vz = app_v[a, 0], app_v[a, 1], -app_v[a, 2]
         gain = apps[a, 2] * U
@@ -394,7 +360,7 @@ class WaveLoads:
 def _appendage_factors(strips: HullStrips, k: np.ndarray) -> np.ndarray:
     """e^{k dz} (..., n_app, padded(m)) of each appendage's height dz for wavenumbers k (..., m)."""
     m = k.shape[-1]
-    fac = np.zeros(k.shape[:-1] + (len(strips.appendage_dz), padded(m)))
+    fac = aligned_zeros(k.shape[:-1] + (len(strips.appendage_dz), padded(m)))
     fac[..., :m] = np.exp(strips.appendage_dz[:, None] * k[..., None, :])
     return fac
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
+
+from .simd import pow2
 
 _FASTMATH = {"contract", "nsz"}
 _TWO_OVER_PI = 2.0 / math.pi
@@ -47,17 +48,15 @@ _LOG2E = 1.4426950408889634
 _LN2_HI = 0.6931471803691238        # ln 2 split for the reduction (hi + lo)
 _LN2_LO = 1.9082149292705877e-10
 _E12, _E11, _E10, _E9, _E8, _E7, _E6, _E5, _E4, _E3, _E2 = (1.0 / math.factorial(i) for i in range(12, 1, -1))
-#: 2^n for n = -1022 ... 1023, looked up (a gather vectorises; the library call does not)
-_POW2 = np.ldexp(1.0, np.arange(-1022, 1024))
 
 
 @numba.njit(inline="always", fastmath=_FASTMATH)
 def exp(x):
     """e^x to about 1e-15 relative for -700 <= x <= 709, 0 below, inf above, NaN for NaN.
 
-    e^x = 2^n e^r with |r| <= ln2 / 2: Taylor series to r^12, and 2^n from a table. The table
-    index is formed from x clamped to that range, so no input can read outside the table (a
-    diverging state must reach the simulator's finiteness check, not crash the process).
+    e^x = 2^n e^r with |r| <= ln2 / 2: Taylor series to r^12, and 2^n from its exponent bits
+    (``simd.pow2``). n is formed from x clamped to that range (-1010 <= n <= 1023), so 2^n is
+    always a normal double (a diverging state must reach the simulator's finiteness check).
     """
     if x < -700.0:
         return 0.0
@@ -80,4 +79,4 @@ def exp(x):
     p = p * r + _E2
     p = p * r + 1.0
     p = p * r + 1.0
-    return p * _POW2[int(n) + 1022]
+    return p * pow2(int(n))

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..seaway.loads import LANES, StackedSeaways
+from ..seaway.simd import aligned_zeros
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
 from ..submodels.actuators import actuator_constants, pattern_orders
@@ -128,7 +129,7 @@ def _padded(*arrays) -> tuple:
     m_pad = -(-m // LANES) * LANES
     out = []
     for a in arrays:
-        p = np.zeros((a.shape[0], m_pad))
+        p = aligned_zeros((a.shape[0], m_pad))
         p[:, :m] = a
         out.append(p)
     return tuple(out)
