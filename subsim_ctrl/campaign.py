@@ -191,7 +191,7 @@ def _chunks(folder: Path, columns=None) -> list[pa.Table]:
             aside = folder / "damaged"
             aside.mkdir(exist_ok=True)
             os.replace(p, aside / p.name)
-            warnings.warn(f"{p}: damaged chunk ({type(exc).__name__}: {str(exc).splitlines()[0][:80]}) moved to "
+            warnings.warn(f"{p}: damaged chunk ({_first_line(exc, 80)}) moved to "
                           f"{aside}; its cases run again on --resume", CampaignWarning, stacklevel=2)
     return parts
 
@@ -362,6 +362,18 @@ def run_campaign(spec: CampaignSpec | None, folder: str | Path, design, schedule
     return read_table(folder)
 
 
+#: Seconds to wait for a finished chunk's rows. A chunk can be reported finished and then lose
+#: its result with the worker that held it (a worker retired or killed): Dask computes it
+#: again, and without a wait limit the campaign would wait for it even with no workers left.
+RESULT_TIMEOUT = 5.0
+
+
+def _first_line(exc: BaseException, width: int = 120) -> str:
+    """'Kind: the first line of the message' (at most ``width`` characters of it; an empty
+    message is fine)."""
+    return f"{type(exc).__name__}: {(str(exc).splitlines() or [''])[0][:width]}"
+
+
 def _run_on_dask(scheduler, folder, spec_json, chunks, design, progress, finished, total, start,
                  scheduler_timeout, worker_timeout) -> int:
     """One chunk per Dask task; each finished chunk written at once. Returns the finished count."""
@@ -388,9 +400,15 @@ def _run_on_dask(scheduler, folder, spec_json, chunks, design, progress, finishe
             for fut in done:
                 chunk = futures[fut]
                 try:
-                    rows = fut.result()
+                    rows = fut.result(timeout=RESULT_TIMEOUT)
+                except TimeoutError as exc:
+                    if not fut.done():           # its result left with a worker that went away: computed again
+                        pending.add(fut)
+                        continue
+                    lost.append(_first_line(exc))
+                    continue
                 except Exception as exc:             # the task's workers died: its cases run again on resume
-                    lost.append(f"{type(exc).__name__}: {str(exc).splitlines()[0][:120]}")
+                    lost.append(_first_line(exc))
                     continue
                 _write_rows(folder / "chunks" / _chunk_name(chunk), rows)
                 finished += len(chunk)

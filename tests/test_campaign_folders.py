@@ -97,26 +97,43 @@ def test_all_workers_lost_stops_the_campaign_and_keeps_its_chunks(tmp_path):
 
     from distributed import Client, LocalCluster
 
-    spec = CampaignSpec(sea_states=(3,), headings_deg=(0.0, 180.0), speeds_kn=(6.0,), seeds=(1, 2, 3, 4),
+    # 80 one-case chunks: with 8, the worker could finish them all between the first chunk and
+    # its retirement, and the campaign would end normally (the test then failed, and closing the
+    # cluster while the helper thread was still scaling it hung)
+    spec = CampaignSpec(sea_states=(3,), headings_deg=(0.0, 180.0), speeds_kn=(6.0,), seeds=tuple(range(1, 41)),
                         duration=20.0, chunk_size=1)
     folder = tmp_path / "c"
+    stop = threading.Event()
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         def lose_the_workers():                 # once the first chunk is on disk, the cluster shrinks to nothing
             deadline = time.time() + 120
-            while time.time() < deadline and not list((folder / "chunks").glob("*.parquet")):
+            while time.time() < deadline and not stop.is_set() and not list((folder / "chunks").glob("*.parquet")):
                 time.sleep(0.05)
-            cluster.scale(0)
+            if not stop.is_set():
+                cluster.scale(0)
 
-        threading.Thread(target=lose_the_workers, daemon=True).start()
+        helper = threading.Thread(target=lose_the_workers, daemon=True)
+        helper.start()
         t0 = time.time()
-        with pytest.raises(ScenarioError, match="no Dask workers for 3 s"):
-            run_campaign(spec, folder, design_batch, scheduler=client, worker_timeout=3.0)
+        try:
+            with pytest.raises(ScenarioError, match="no Dask workers for 3 s"):
+                run_campaign(spec, folder, design_batch, scheduler=client, worker_timeout=3.0)
+        finally:
+            stop.set()
+            helper.join(timeout=30)
         assert time.time() - t0 < 100                          # it did not wait forever
     kept = done_case_ids(folder)
-    assert kept and len(kept) < 8
-    assert json.loads((folder / "campaign.json").read_text())["seeds"] == [1, 2, 3, 4]
+    assert kept and len(kept) < 80
+    assert json.loads((folder / "campaign.json").read_text())["seeds"] == list(range(1, 41))
 
 
 def test_warning_class_is_exported():
     assert issubclass(CampaignWarning, UserWarning)
+
+
+def test_a_lost_chunk_with_an_empty_message_is_still_reported():
+    from subsim_ctrl.campaign import _first_line
+
+    assert _first_line(TimeoutError()) == "TimeoutError: "
+    assert _first_line(ValueError("first\nsecond"), width=3) == "ValueError: fir"

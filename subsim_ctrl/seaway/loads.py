@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from ..layout import N_FORCES, N_STATES
-from .simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, rotate
+from .simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, lane_dots_scaled, rotate
 from .trig import exp, sincos
 
 N_STATIONS = 16
@@ -140,24 +140,9 @@ def lane_row_total(lanes, row):
 #: The five rows on the phasor's real part and the four on its imaginary part (see component_table).
 _COS_ROWS = lane_dots((0, 1, 2, 3, 4), LANES)
 _SIN_ROWS_ROTATE = lane_dots_rotating((5, 6, 7, 8), LANES)
-
-
-@numba.njit(inline="always", fastmath=_FASTMATH)
-def appendage_sums(table, pr, pi, fac, m_pad, lanes, out):
-    """Earth vx, vy, w_up (out (3,)) at an appendage: the first two cos rows and the first sin
-    row of ``table`` on the phasor scaled by fac (m_pad,), in the fixed lane order."""
-    for q in range(3 * LANES):
-        lanes[q] = 0.0
-    for ib in range(0, m_pad, LANES):
-        for ln in range(LANES):
-            i = ib + ln
-            c = pr[i] * fac[i]
-            s = pi[i] * fac[i]
-            lanes[ln] += table[0, i] * c
-            lanes[LANES + ln] += table[1, i] * c
-            lanes[2 * LANES + ln] += table[5, i] * s
-    for r in range(3):
-        out[r] = lane_row_total(lanes, r)
+#: Earth vx, vy and w_up at an appendage: the first two cos rows and the first sin row on the
+#: phasor scaled by e^{k dz} of its height.
+_APPENDAGE_ROWS = lane_dots_scaled((0, 1), (5,), LANES)
 
 
 @numba.njit(cache=True, fastmath=_FASTMATH)
@@ -224,7 +209,6 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
         sr[i] = smag * cs
         si[i] = smag * ss
     sums = np.empty(9)
-    lanes = np.empty(3 * LANES)
     F1 = np.zeros(6)
     F2 = np.zeros(6)
     app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
@@ -236,7 +220,7 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
             _COS_ROWS(table, pr, m_pad, sums[:5])
             for a in range(n_app):
                 if int(apps[a, 0]) == j and Z0 + R20 * apps[a, 3] + R22 * apps[a, 4] >= 0.0:
-                    appendage_sums(table, pr, pi, app_fac[a], m_pad, lanes, app_v[a])
+                    _APPENDAGE_ROWS(table, pr, pi, app_fac[a], m_pad, app_v[a])
             _SIN_ROWS_ROTATE(table, pr, pi, sr, si, m_pad, sums[5:])
             vx, vy, au, gx, gy = sums[0], sums[1], sums[2], sums[3], sums[4]
             wu, ax, ay, gz = sums[5], sums[6], sums[7], sums[8]

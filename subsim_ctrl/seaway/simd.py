@@ -65,7 +65,7 @@ def lane_dots(rows: tuple[int, ...], lanes: int):
     float64; m_pad a multiple of ``lanes`` (the padding entries of table are zero), ``lanes`` a
     multiple of W. m_pad <= 0 writes zeros.
     """
-    codegen = _codegen(rows, lanes, rotate=False)
+    codegen = _codegen(rows, lanes, "plain")
 
     @intrinsic
     def dots(typingctx, table, v, m_pad, out):
@@ -79,11 +79,26 @@ def lane_dots_rotating(rows: tuple[int, ...], lanes: int):
     """As :func:`lane_dots` over v = pi, then the complex vector (pr, pi) multiplied in place by
     (sr, si) element by element, as :func:`rotate` does it (the wave phasor stepped to the
     next station): ``f(table, pr, pi, sr, si, m_pad, out)``."""
-    codegen = _codegen(rows, lanes, rotate=True)
+    codegen = _codegen(rows, lanes, "rotate")
 
     @intrinsic
     def dots(typingctx, table, pr, pi, sr, si, m_pad, out):
         sig = _signature(table, (pr, pi, sr, si), m_pad, out)
+        return None if sig is None else (sig, codegen)
+
+    return dots
+
+
+def lane_dots_scaled(cos_rows: tuple[int, ...], sin_rows: tuple[int, ...], lanes: int):
+    """``f(table, pr, pi, fac, m_pad, out)``: the sums of :func:`lane_dots` over v = pr fac for
+    ``cos_rows``, then over v = pi fac for ``sin_rows`` (the wave phasor at an appendage's
+    height), into out (len(cos_rows) + len(sin_rows),). The products pr fac and pi fac are
+    rounded before their multiply-add, as in the numba loop these replaced."""
+    codegen = _codegen(cos_rows + sin_rows, lanes, "scaled", n_cos=len(cos_rows))
+
+    @intrinsic
+    def dots(typingctx, table, pr, pi, fac, m_pad, out):
+        sig = _signature(table, (pr, pi, fac), m_pad, out)
         return None if sig is None else (sig, codegen)
 
     return dots
@@ -180,12 +195,14 @@ def _signature(table, vecs, m_pad, out):
     return types.void(table, *vecs, m_pad, out)
 
 
-def _codegen(rows: tuple[int, ...], lanes: int, rotate: bool):
-    """The IR builder of a lane_dots function (arguments: table, the vectors, m_pad, out)."""
+def _codegen(rows: tuple[int, ...], lanes: int, kind: str, n_cos: int = 0):
+    """The IR builder of a lane_dots function (arguments: table, the vectors, m_pad, out):
+    ``kind`` "plain" (v), "rotate" (pr, pi, sr, si) or "scaled" (pr, pi, fac; the first n_cos
+    rows on pr fac, the others on pi fac)."""
     if lanes % W:
         raise ValueError(f"lanes must be a multiple of {W}")
     per_row = lanes // W
-    n_vec = 4 if rotate else 1
+    n_vec = {"plain": 1, "rotate": 4, "scaled": 3}[kind]
 
     def codegen(context, builder, sig, args):
         dbl, i64, i32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
@@ -204,10 +221,17 @@ def _codegen(rows: tuple[int, ...], lanes: int, rotate: bool):
 
         def body(i, acc):             # acc: the partial sums, row after row, per_row vectors each
             offsets = [builder.add(i, ir.Constant(i64, h * W)) for h in range(per_row)]
-            vals = [load(data[1] if rotate else data[0], o) for o in offsets]
-            new = [builder.call(fma, [load(row_ptr[r], o), vals[h], acc[r * per_row + h]])
+            if kind == "scaled":
+                fac = [load(data[2], o) for o in offsets]
+                on_cos = [builder.fmul(load(data[0], o), f) for o, f in zip(offsets, fac)]
+                on_sin = [builder.fmul(load(data[1], o), f) for o, f in zip(offsets, fac)]
+                source = [on_cos if r < n_cos else on_sin for r in range(len(rows))]
+            else:
+                vals = [load(data[1] if kind == "rotate" else data[0], o) for o in offsets]
+                source = [vals] * len(rows)
+            new = [builder.call(fma, [load(row_ptr[r], o), source[r][h], acc[r * per_row + h]])
                    for r in range(len(rows)) for h, o in enumerate(offsets)]
-            if rotate:
+            if kind == "rotate":
                 for h, o in enumerate(offsets):
                     _rotate_block(builder, fma, data, o, pi=vals[h])
             return new

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from subsim_ctrl.seaway.loads import LANES, lane_row_total
-from subsim_ctrl.seaway.simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, pow2, rotate
+from subsim_ctrl.seaway.simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, lane_dots_scaled, pow2, rotate
 
 ROWS = (1, 3, 4)
 _dots = lane_dots(ROWS, LANES)
 _dots_rotating = lane_dots_rotating(ROWS, LANES)
+_dots_scaled = lane_dots_scaled((0, 2), (5,), LANES)
 
 
 @numba.njit(fastmath={"contract", "nsz"})
@@ -26,6 +27,28 @@ def _reference_dots(table, v, m_pad, out):
                 lanes[q * LANES + ln] += table[ROWS[q], i] * v[i]
     for q in range(len(ROWS)):
         out[q] = lane_row_total(lanes, q)
+
+
+@numba.njit(fastmath={"contract", "nsz"})
+def _reference_scaled(table, pr, pi, fac, m_pad, out):
+    """The numba loop lane_dots_scaled replaced (the appendage sums): rows 0, 2 on pr fac, row 5
+    on pi fac."""
+    lanes = np.zeros(3 * LANES)
+    for ib in range(0, m_pad, LANES):
+        for ln in range(LANES):
+            i = ib + ln
+            c = pr[i] * fac[i]
+            s = pi[i] * fac[i]
+            lanes[ln] += table[0, i] * c
+            lanes[LANES + ln] += table[2, i] * c
+            lanes[2 * LANES + ln] += table[5, i] * s
+    for q in range(3):
+        out[q] = lane_row_total(lanes, q)
+
+
+@numba.njit
+def _call_scaled(table, pr, pi, fac, m_pad, out):
+    _dots_scaled(table, pr, pi, fac, m_pad, out)
 
 
 @numba.njit
@@ -88,6 +111,16 @@ def test_rotating_dots_sum_over_pi_then_step_the_phasor_as_rotate_does(m_pad):
     _call_rotate(pr2, pi2, sr, si, m_pad)
     assert np.array_equal(pr1, pr2) and np.array_equal(pi1, pi2)
     np.testing.assert_allclose(pr1 + 1j * pi1, (pr + 1j * pi) * (sr + 1j * si), rtol=1e-14, atol=1e-15)
+
+
+@pytest.mark.parametrize("m_pad", [0, 32, 304])
+def test_scaled_dots_equal_the_numba_appendage_sums_bit_for_bit(m_pad):
+    table, pr, pi, fac, _ = _data(m_pad, seed=3)
+    got, want = np.full(3, np.nan), np.full(3, np.nan)
+    _call_scaled(table, pr, pi, fac, m_pad, got)
+    _reference_scaled(table, pr, pi, fac, m_pad, want)
+    assert np.array_equal(got, want)
+    assert np.allclose(got[:2], table[[0, 2]] @ (pr * fac), rtol=1e-9, atol=1e-9 * np.abs(table).max(initial=0.0))
 
 
 def test_rotate_rounds_as_the_fused_multiply_adds_it_names():
