@@ -362,9 +362,9 @@ def run_campaign(spec: CampaignSpec | None, folder: str | Path, design, schedule
     return read_table(folder)
 
 
-#: Seconds to wait for a finished chunk's rows. A chunk can be reported finished and then lose
-#: its result with the worker that held it (a worker retired or killed): Dask computes it
-#: again, and without a wait limit the campaign would wait for it even with no workers left.
+#: Seconds to wait for a finished chunk's rows on one pass. A chunk can be reported finished
+#: and then lose its result with the worker that held it (a worker retired or killed): Dask
+#: computes it again, and a wait without limit would go on even with no workers left.
 RESULT_TIMEOUT = 5.0
 
 
@@ -399,13 +399,19 @@ def _run_on_dask(scheduler, folder, spec_json, chunks, design, progress, finishe
                 done = set()
             for fut in done:
                 chunk = futures[fut]
+                if fut.status == "error":            # the task raised: its cases run again on resume
+                    lost.append(_first_line(fut.exception()))
+                    continue
+                if fut.status == "cancelled":        # cancelled on the cluster: likewise
+                    lost.append(f"cancelled on the cluster (chunk of {len(chunk)} cases)")
+                    continue
+                if fut.status != "finished":         # its result left with a worker that went away:
+                    pending.add(fut)                 # Dask computes it again (or no worker is left)
+                    continue
                 try:
                     rows = fut.result(timeout=RESULT_TIMEOUT)
-                except TimeoutError as exc:
-                    if not fut.done():           # its result left with a worker that went away: computed again
-                        pending.add(fut)
-                        continue
-                    lost.append(_first_line(exc))
+                except TimeoutError:                 # its rows not fetched in time (their worker busy or
+                    pending.add(fut)                 # leaving): asked for again on the next pass
                     continue
                 except Exception as exc:             # the task's workers died: its cases run again on resume
                     lost.append(_first_line(exc))

@@ -86,9 +86,14 @@ WIDE_VECTORS = "-prefer-256-bit"
 
 def configure_vectors() -> str | None:
     """On a CPU with AVX-512, compile with 512-bit vectors: numba's CPU features become the
-    host's plus WIDE_VECTORS. Returns the features set, or None (no AVX-512, or the user set
-    NUMBA_CPU_NAME or NUMBA_CPU_FEATURES: theirs is kept). numba keys its cached kernels by the
-    features, so kernels compiled either way never mix."""
+    host's plus WIDE_VECTORS. Returns the features set, or None: no AVX-512; the user set
+    NUMBA_CPU_NAME or NUMBA_CPU_FEATURES (theirs is kept); or numba's code generator exists
+    already (something compiled before this module was imported), so the choice is made.
+
+    Set in numba's configuration of this process only, not in the environment: every process
+    that imports the workbench (a Dask worker, a pool worker) chooses for its own CPU, and a
+    job sent to another machine does not carry this one's features. numba keys its cached
+    kernels by the features, so kernels compiled either way never mix."""
     if os.environ.get("NUMBA_CPU_FEATURES") or os.environ.get("NUMBA_CPU_NAME"):
         return None
     import llvmlite.binding as llvm
@@ -96,12 +101,17 @@ def configure_vectors() -> str | None:
     host = llvm.get_host_cpu_features().flatten()
     if "+avx512f" not in host.split(","):
         return None
-    features = f"{host},{WIDE_VECTORS}"
-    os.environ["NUMBA_CPU_FEATURES"] = features
-    if "numba" in sys.modules:           # numba read its configuration on import
-        import numba
+    import numba
+    from numba.core import registry
 
-        numba.config.CPU_FEATURES = features
+    if "_toplevel_target_context" in vars(registry.cpu_target):      # the code generator is made
+        return None
+    features = f"{host},{WIDE_VECTORS}"
+    # numba re-reads its whole configuration from the environment at a compile when a NUMBA_
+    # variable changed since it last read it (configure() may just have set NUMBA_CACHE_DIR):
+    # read it now, so that the setting below survives to the code generator
+    numba.core.config.reload_config()
+    numba.config.CPU_FEATURES = features
     return features
 
 

@@ -58,19 +58,49 @@ def _host_features() -> str:
     return llvm.get_host_cpu_features().flatten()
 
 
+#: Prints what kernel_cache chose and the features numba's code generator was made with.
+_FEATURES = ("import os, subsim_ctrl.kernel_cache as k\n"
+             "from numba.core.registry import cpu_target\n"
+             "print(k.CPU_FEATURES); print(cpu_target.target_context.codegen()._tm_features)\n"
+             "print(os.environ.get('NUMBA_CPU_FEATURES'))\n")
+
+
 def test_wide_vectors_on_avx512_hosts_and_a_users_features_are_kept(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
-    code = "import numba, subsim_ctrl.kernel_cache as k; print(k.CPU_FEATURES); print(numba.config.CPU_FEATURES)"
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    ours, numbas = out.stdout.split()
+    out = subprocess.run([sys.executable, "-c", _FEATURES], env=env, capture_output=True, text=True, check=True)
+    ours, codegen, exported = out.stdout.split()
     host = _host_features()
     if "+avx512f" in host.split(","):
-        assert ours == numbas == f"{host},{kernel_cache.WIDE_VECTORS}"
+        assert ours == codegen == f"{host},{kernel_cache.WIDE_VECTORS}"
     else:
-        assert ours == numbas == "None"
+        assert ours == "None" and codegen == host
+    assert exported == "None"                  # not passed on to child processes (another host's CPU)
     mine = dict(env, NUMBA_CPU_FEATURES=host)
-    out = subprocess.run([sys.executable, "-c", code], env=mine, capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["None", host]
+    out = subprocess.run([sys.executable, "-c", _FEATURES], env=mine, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["None", host, host]
+
+
+def test_wide_vectors_also_when_numba_was_imported_first(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME",
+                                                            "NUMBA_CACHE_DIR")}
+    env["XDG_CACHE_HOME"] = str(tmp_path)
+    # numba re-reads its configuration from the environment when a NUMBA_ variable changed (as
+    # NUMBA_CACHE_DIR did, set by kernel_cache after numba's import): as its compiler may do
+    code = _FEATURES.replace("from numba.core", "import numba\nnumba.core.config.reload_config()\nfrom numba.core")
+    out = subprocess.run([sys.executable, "-c", "import numba\n" + code], env=env, capture_output=True,
+                         text=True, check=True)
+    ours, codegen, _ = out.stdout.split()
+    assert codegen == (ours if "+avx512f" in _host_features().split(",") else _host_features())
+
+
+def test_no_choice_once_numba_has_compiled(tmp_path):
+    """Imported after something was compiled, the code generator exists: say so, change nothing."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path)
+    code = "import numba\nnumba.njit(lambda x: x + 1)(1)\n" + _FEATURES
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    ours, codegen, _ = out.stdout.split()
+    assert ours == "None" and codegen == _host_features()
 
 
 def test_wave_loads_do_not_depend_on_the_vector_width(tmp_path):

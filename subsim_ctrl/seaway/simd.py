@@ -12,9 +12,17 @@ of v.
 
 The arithmetic and its order are those of the numba loop it replaces: lane ln = fma(table,
 v, lane ln) component after component (``llvm.fma``, what the loop's "contract" fastmath
-compiled to), then 0 + lane 0 + lane 1 + ... + lane LANES-1. The sums are bit-identical to
-it (``tests/seaway/test_simd.py``) on any CPU, whatever vector width the machine has: the
-order is written here, not chosen by the compiler.
+compiled to on this machine), then 0 + lane 0 + lane 1 + ... + lane LANES-1. The plain
+multiplies and adds carry a flag of their own (:func:`_exact`), so numba's fastmath pass
+cannot make them fusable in a fastmath caller. The sums are bit-identical to the numba loop
+(``tests/seaway/test_simd.py``) whatever vector width the machine has: the order is written
+here, not chosen by the compiler. (On a CPU without FMA, ``llvm.fma`` is a library call: exact
+still, but slow, and the numba loop there would not have fused.)
+
+Safety: the loops take whole blocks of ``lanes`` (W for :func:`rotate`) up to m_pad, and m_pad
+is cut to the arrays' lengths, so no argument can make them read or write past an array; a
+table with too few rows or an ``out`` too short gives no read and no write at all. Arrays must
+be C-contiguous float64, and the ones written writable (otherwise a typing error).
 """
 
 from __future__ import annotations
@@ -62,8 +70,8 @@ def lane_dots(rows: tuple[int, ...], lanes: int):
     table[rows[j], i] * v[i] over i < m_pad, in the fixed lane order.
 
     table (n_rows, >= m_pad) C-ordered float64; v (>= m_pad,) and out (len(rows),) contiguous
-    float64; m_pad a multiple of ``lanes`` (the padding entries of table are zero), ``lanes`` a
-    multiple of W. m_pad <= 0 writes zeros.
+    float64; m_pad a multiple of ``lanes`` (the padding entries of table are zero: entries past
+    the last whole block are not read), ``lanes`` a multiple of W. m_pad < lanes writes zeros.
     """
     codegen = _codegen(rows, lanes, "plain")
 
@@ -83,7 +91,7 @@ def lane_dots_rotating(rows: tuple[int, ...], lanes: int):
 
     @intrinsic
     def dots(typingctx, table, pr, pi, sr, si, m_pad, out):
-        sig = _signature(table, (pr, pi, sr, si), m_pad, out)
+        sig = _signature(table, (pr, pi, sr, si), m_pad, out, written=(0, 1))
         return None if sig is None else (sig, codegen)
 
     return dots
@@ -106,19 +114,21 @@ def lane_dots_scaled(cos_rows: tuple[int, ...], sin_rows: tuple[int, ...], lanes
 
 @intrinsic
 def rotate(typingctx, pr, pi, sr, si, m_pad):
-    """(pr, pi) *= (sr, si) element by element over i < m_pad (a multiple of W), in place:
+    """(pr, pi) *= (sr, si) element by element over i < m_pad (whole blocks of W), in place:
     pr' = fma(pr, sr, -(pi si)), pi' = fma(pi, sr, pr si), the roundings of the numba loop it
     replaced. Written here rather than left to the compiler: whether LLVM fuses a multiply
     into an add under "contract" depends on the code around it, and the stations the sums
     skip must step the phasor exactly as the ones they take (:func:`lane_dots_rotating`)."""
-    if not (all(_vector(v) for v in (pr, pi, sr, si)) and isinstance(m_pad, types.Integer)):
+    if not (all(_vector(v) for v in (pr, pi, sr, si)) and pr.mutable and pi.mutable
+            and isinstance(m_pad, types.Integer)):
         return None
     sig = types.void(pr, pi, sr, si, m_pad)
 
     def codegen(context, builder, sig, args):
         fma = _fma(builder, ir.VectorType(ir.DoubleType(), W))
-        data = [context.make_array(sig.args[q])(context, builder, args[q]).data for q in range(4)]
-        n = context.cast(builder, args[4], sig.args[4], types.int64)
+        arrays = [context.make_array(sig.args[q])(context, builder, args[q]) for q in range(4)]
+        data = [a.data for a in arrays]
+        n = _clamped(builder, context.cast(builder, args[4], sig.args[4], types.int64), arrays)
 
         def body(i, carried):
             _rotate_block(builder, fma, data, i)
@@ -147,21 +157,41 @@ def _rotate_block(builder, fma, data, offset, pi=None):
     pi = builder.load(_vector_at(builder, data[1], offset), align=8) if pi is None else pi
     sr = builder.load(_vector_at(builder, data[2], offset), align=8)
     si = builder.load(_vector_at(builder, data[3], offset), align=8)
-    re = builder.call(fma, [pr, sr, builder.fneg(builder.fmul(pi, si))])
-    im = builder.call(fma, [pi, sr, builder.fmul(pr, si)])
+    re = builder.call(fma, [pr, sr, builder.fneg(_exact(builder.fmul(pi, si)))])
+    im = builder.call(fma, [pi, sr, _exact(builder.fmul(pr, si))])
     builder.store(re, _vector_at(builder, data[0], offset), align=8)
     builder.store(im, _vector_at(builder, data[1], offset), align=8)
 
 
+def _exact(instr):
+    """Mark a float instruction with a flag of its own ("nsz", harmless here), so that numba's
+    fastmath pass, which adds its flags to every float instruction that has none, leaves it
+    alone: "contract" on it would let LLVM fuse it into an add and change the rounding."""
+    instr.flags.append("nsz")
+    return instr
+
+
+def _clamped(builder, n, arrays, columns=None):
+    """n limited to the length of every 1-d array of ``arrays`` (and to ``columns``): the loops
+    never read or write past an array, whatever m_pad a caller passes."""
+    for a in arrays:
+        length = cgutils.unpack_tuple(builder, a.shape, 1)[0]
+        n = builder.select(builder.icmp_signed("<", length, n), length, n)
+    if columns is not None:
+        n = builder.select(builder.icmp_signed("<", columns, n), columns, n)
+    return n
+
+
 def _vector_loop(builder, n, step: int, initial: list, body) -> list:
-    """Emit ``for i in range(0, n, step)`` (nothing for n <= 0) carrying the values ``initial``
-    from one pass to the next: body(i, carried) returns the next ones. Returns the values after
-    the loop (``initial`` if it never ran); the builder is left after the loop."""
+    """Emit ``for i in range(0, n - step + 1, step)``, whole blocks of ``step`` only (nothing for
+    n < step), carrying the values ``initial`` from one pass to the next: body(i, carried)
+    returns the next ones. Returns the values after the loop (``initial`` if it never ran); the
+    builder is left after the loop."""
     i64 = ir.IntType(64)
     entry = builder.block
     loop = builder.append_basic_block("simd.loop")
     done = builder.append_basic_block("simd.done")
-    builder.cbranch(builder.icmp_signed(">", n, ir.Constant(i64, 0)), loop, done)
+    builder.cbranch(builder.icmp_signed(">=", n, ir.Constant(i64, step)), loop, done)
     builder.position_at_end(loop)
     i = builder.phi(i64)
     carried = [builder.phi(v.type) for v in initial]
@@ -173,7 +203,7 @@ def _vector_loop(builder, n, step: int, initial: list, body) -> list:
     for phi, first, nxt in zip(carried, initial, new):
         phi.add_incoming(first, entry)
         phi.add_incoming(nxt, tail)
-    builder.cbranch(builder.icmp_signed("<", i_next, n), loop, done)
+    builder.cbranch(builder.icmp_signed("<=", builder.add(i_next, ir.Constant(i64, step)), n), loop, done)
     builder.position_at_end(done)
     final = [builder.phi(v.type) for v in initial]
     for phi, first, last in zip(final, initial, new):
@@ -186,11 +216,13 @@ def _vector(a) -> bool:
     return isinstance(a, types.Array) and a.ndim == 1 and a.dtype == types.float64 and a.layout == "C"
 
 
-def _signature(table, vecs, m_pad, out):
-    """The signature for these argument types, or None (numba then reports no matching definition)."""
+def _signature(table, vecs, m_pad, out, written=()):
+    """The signature for these argument types, or None (numba then reports no matching
+    definition); ``written`` the indices of the vectors written in place (and out) must be
+    writable arrays."""
     if not (isinstance(table, types.Array) and table.ndim == 2 and table.dtype == types.float64
-            and table.layout == "C" and all(_vector(v) for v in vecs) and _vector(out)
-            and isinstance(m_pad, types.Integer)):
+            and table.layout == "C" and all(_vector(v) for v in vecs) and _vector(out) and out.mutable
+            and all(vecs[q].mutable for q in written) and isinstance(m_pad, types.Integer)):
         return None
     return types.void(table, *vecs, m_pad, out)
 
@@ -209,9 +241,16 @@ def _codegen(rows: tuple[int, ...], lanes: int, kind: str, n_cos: int = 0):
         vec = ir.VectorType(dbl, W)
         fma = _fma(builder, vec)
         tab = context.make_array(sig.args[0])(context, builder, args[0])
-        data = [context.make_array(sig.args[1 + q])(context, builder, args[1 + q]).data for q in range(n_vec)]
+        arrays = [context.make_array(sig.args[1 + q])(context, builder, args[1 + q]) for q in range(n_vec)]
+        data = [a.data for a in arrays]
         res = context.make_array(sig.args[-1])(context, builder, args[-1])
-        n = context.cast(builder, args[-2], sig.args[-2], types.int64)
+        n_rows, n_cols = cgutils.unpack_tuple(builder, tab.shape, 2)
+        # a table with too few rows or an out too short: nothing is read or written
+        fits = builder.and_(builder.icmp_signed(">", n_rows, ir.Constant(i64, max(rows))),
+                            builder.icmp_signed(">=", cgutils.unpack_tuple(builder, res.shape, 1)[0],
+                                                ir.Constant(i64, len(rows))))
+        n = _clamped(builder, context.cast(builder, args[-2], sig.args[-2], types.int64), arrays, n_cols)
+        n = builder.select(fits, n, ir.Constant(i64, 0))
         row_stride = builder.sdiv(cgutils.unpack_tuple(builder, tab.strides, 2)[0], ir.Constant(i64, 8))
         row_ptr = [builder.gep(tab.data, [builder.mul(row_stride, ir.Constant(i64, r))]) for r in rows]
         zero = ir.Constant(vec, [0.0] * W)
@@ -223,8 +262,8 @@ def _codegen(rows: tuple[int, ...], lanes: int, kind: str, n_cos: int = 0):
             offsets = [builder.add(i, ir.Constant(i64, h * W)) for h in range(per_row)]
             if kind == "scaled":
                 fac = [load(data[2], o) for o in offsets]
-                on_cos = [builder.fmul(load(data[0], o), f) for o, f in zip(offsets, fac)]
-                on_sin = [builder.fmul(load(data[1], o), f) for o, f in zip(offsets, fac)]
+                on_cos = [_exact(builder.fmul(load(data[0], o), f)) for o, f in zip(offsets, fac)]
+                on_sin = [_exact(builder.fmul(load(data[1], o), f)) for o, f in zip(offsets, fac)]
                 source = [on_cos if r < n_cos else on_sin for r in range(len(rows))]
             else:
                 vals = [load(data[1] if kind == "rotate" else data[0], o) for o in offsets]
@@ -241,8 +280,10 @@ def _codegen(rows: tuple[int, ...], lanes: int, kind: str, n_cos: int = 0):
             total = ir.Constant(dbl, 0.0)
             for h in range(per_row):
                 for ln in range(W):
-                    total = builder.fadd(total, builder.extract_element(final[r * per_row + h], ir.Constant(i32, ln)))
-            builder.store(total, builder.gep(res.data, [ir.Constant(i64, r)]))
+                    lane = builder.extract_element(final[r * per_row + h], ir.Constant(i32, ln))
+                    total = _exact(builder.fadd(total, lane))
+            with builder.if_then(fits):
+                builder.store(total, builder.gep(res.data, [ir.Constant(i64, r)]))
         return context.get_dummy_value()
 
     return codegen

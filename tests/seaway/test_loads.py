@@ -213,3 +213,88 @@ def test_along_track_is_the_loads_at_each_time_on_the_straight_track(generic):
     stacked.loads(times, x, f1, f2)
     for b in (0, 9):
         np.testing.assert_array_equal(f1[b], loads(times[b], x[b])[0])
+
+
+def _strip_loads_by_numpy(sea, boat, t, xb):
+    """The strip loads written out in numpy, each station's phasor e^{-k d + i theta} evaluated
+    at the station itself (the kernel steps it from station to station, skipping none) and each
+    appendage's at its station times e^{k dz}: the same sums and forces as ``_boat_loads``,
+    and the same component cut-off, without its recursion or lane order."""
+    from subsim_ctrl.seaway.loads import ATTENUATION_CUTOFF, hull_strips
+
+    st = hull_strips(boat)
+    a, w, k, chi, ph = sea.amplitude, sea.omega, sea.k, sea.direction, sea.phase
+    U, (X0, Y0, Z0) = abs(xb[0]), xb[6:9]
+    sph, cph, sth, cth, sps, cps = (f(xb[i]) for i in (9, 10, 11) for f in (math.sin, math.cos))
+    R = np.array([[cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph],
+                  [sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph],
+                  [-sth, cth * sph, cth * cph]])
+    n_st = len(st.S)
+    reach = max(abs(st.xi0), abs(st.xi0 + (n_st - 1) * st.dxi)) * abs(sth)
+    reach = max([reach] + [-z for z in st.appendages[:, 4]])
+    keep = np.ones(len(k), bool) if Z0 - reach <= 0 else k * (Z0 - reach) <= ATTENUATION_CUTOFF
+    keep = np.arange(len(k)) < (np.flatnonzero(~keep)[0] if (~keep).any() else len(k))
+    a, w, k, chi, ph = a[keep], w[keep], k[keep], chi[keep], ph[keep]
+    aw, c, s = a * w, np.cos(chi), np.sin(chi)
+    F1, F2 = np.zeros(6), np.zeros(6)
+    app_v = np.zeros((len(st.appendages), 3))
+    for j in range(n_st):
+        xi = st.xi0 + j * st.dxi
+        north, east, down = np.array([X0, Y0, Z0]) + R[:, 0] * xi
+        p = np.exp(-k * down + 1j * (k * (north * c + east * s) - w * t + ph))
+        if down < 0.0:
+            continue
+        vx, vy, au, gx, gy = (np.sum(q * p.real) for q in (aw * c, aw * s, -aw * w, aw * k * c, aw * k * s))
+        wu, ax, ay, gz = (np.sum(q * p.imag) for q in (aw, aw * w * c, aw * w * s, aw * k))
+        for n_a, (jj, _, _, x_a, z_a) in enumerate(st.appendages):
+            if int(jj) == j and Z0 + R[2, 0] * x_a + R[2, 2] * z_a >= 0.0:
+                e = np.exp(k * st.appendage_dz[n_a])
+                app_v[n_a] = [np.sum(aw * c * p.real * e), np.sum(aw * s * p.real * e), np.sum(aw * p.imag * e)]
+        v_b = R.T @ np.array([vx, vy, -wu])
+        a_b = R.T @ np.array([ax, ay, -au])
+        mass = st.rho * st.S[j] + st.m_a[j]
+        dF = np.array([st.rho * st.S[j] * a_b[0], mass * a_b[1] - U * v_b[1] * st.dm_a[j],
+                       mass * a_b[2] - U * v_b[2] * st.dm_a[j]])
+        F1[:3] += dF * st.dxi
+        F1[4] -= xi * dF[2] * st.dxi
+        F1[5] += xi * dF[1] * st.dxi
+        conv = R.T @ np.array([0.0, 0.0, -(vx * gx + vy * gy + wu * gz)])
+        F2[0] += st.rho * st.S[j] * conv[0] * st.dxi
+        F2[1:3] += mass * conv[1:3] * st.dxi
+        F2[4] -= xi * mass * conv[2] * st.dxi
+        F2[5] += xi * mass * conv[1] * st.dxi
+    for (_, kind, gain, x_a, z_a), (vx, vy, wu) in zip(st.appendages, app_v):
+        v_b = R.T @ np.array([vx, vy, -wu]) * gain * U
+        if kind == 0:
+            F1[2] += v_b[2]
+            F1[4] -= x_a * v_b[2]
+        else:
+            F1[1] += v_b[1]
+            F1[3] -= z_a * v_b[1]
+            F1[5] += x_a * v_b[1]
+    return F1, F2
+
+
+@pytest.mark.parametrize("case", ["level", "bow up, bow out", "stern up, stern out", "heeled and yawed",
+                                  "sail out"])
+def test_loads_equal_a_station_by_station_numpy_evaluation(generic, case):
+    """Catches a phasor stepped wrongly between stations (also past the stations out of the
+    water, on either end) and appendages reading another station's phasor."""
+    x = still(16.0)
+    x[0], x[6], x[7] = 3.0, 40.0, -25.0
+    if case == "bow up, bow out":
+        x[8], x[10] = 6.0, math.radians(25.0)
+    elif case == "stern up, stern out":
+        x[8], x[10] = 6.0, math.radians(-25.0)
+    elif case == "heeled and yawed":
+        x[9], x[10], x[11] = math.radians(12.0), math.radians(-4.0), math.radians(70.0)
+    elif case == "sail out":
+        x[8] = 5.0
+    sea = Seaway.from_sea_state(5, seed=3, heading_deg=150.0, spreading=True) if case == "heeled and yawed" \
+        else Seaway.from_sea_state(4, seed=5)
+    f1, f2 = WaveLoads(sea, generic)(17.3, x)
+    r1, r2 = _strip_loads_by_numpy(sea, generic, 17.3, x)
+    scale1, scale2 = np.abs(r1).max(), np.abs(r2).max()
+    assert scale1 > 0 and scale2 > 0
+    np.testing.assert_allclose(f1, r1, rtol=0, atol=1e-9 * scale1)
+    np.testing.assert_allclose(f2, r2, rtol=0, atol=1e-9 * scale2)

@@ -1,8 +1,6 @@
 """The hand-written IR of seaway.simd: the same numbers, to the last bit, as the numba code it
 replaced (the wave loads' stored values rest on it), on any vector width."""
 
-import math
-
 import numba
 import numpy as np
 import pytest
@@ -11,6 +9,8 @@ from subsim_ctrl.seaway.loads import LANES, lane_row_total
 from subsim_ctrl.seaway.simd import ALIGN, aligned_zeros, lane_dots, lane_dots_rotating, lane_dots_scaled, pow2, rotate
 
 ROWS = (1, 3, 4)
+#: The wave kernels' flags: the wrappers are compiled as the callers in production are.
+FASTMATH = {"contract", "nsz"}
 _dots = lane_dots(ROWS, LANES)
 _dots_rotating = lane_dots_rotating(ROWS, LANES)
 _dots_scaled = lane_dots_scaled((0, 2), (5,), LANES)
@@ -46,27 +46,27 @@ def _reference_scaled(table, pr, pi, fac, m_pad, out):
         out[q] = lane_row_total(lanes, q)
 
 
-@numba.njit
+@numba.njit(fastmath=FASTMATH)
 def _call_scaled(table, pr, pi, fac, m_pad, out):
     _dots_scaled(table, pr, pi, fac, m_pad, out)
 
 
-@numba.njit
+@numba.njit(fastmath=FASTMATH)
 def _call_dots(table, v, m_pad, out):
     _dots(table, v, m_pad, out)
 
 
-@numba.njit
+@numba.njit(fastmath=FASTMATH)
 def _call_rotating(table, pr, pi, sr, si, m_pad, out):
     _dots_rotating(table, pr, pi, sr, si, m_pad, out)
 
 
-@numba.njit
+@numba.njit(fastmath=FASTMATH)
 def _call_rotate(pr, pi, sr, si, m_pad):
     rotate(pr, pi, sr, si, m_pad)
 
 
-@numba.njit
+@numba.njit(fastmath=FASTMATH)
 def _call_pow2(n):
     out = np.empty(n.shape[0])
     for i in range(n.shape[0]):
@@ -91,12 +91,42 @@ def test_lane_dots_equal_the_numba_lane_sums_bit_for_bit(m_pad):
     assert np.allclose(got, table[list(ROWS)] @ v, rtol=1e-9, atol=1e-9 * np.abs(table).max(initial=0.0))
 
 
-def test_lane_dots_read_only_m_pad_entries():
+def test_lane_dots_read_only_m_pad_entries_of_a_wider_table():
     table, v, *_ = _data(64)
     got, head = np.empty(3), np.empty(3)
     _call_dots(table, v, 32, got)
     _call_dots(np.ascontiguousarray(table[:, :32]), np.ascontiguousarray(v[:32]), 32, head)
     assert np.array_equal(got, head)
+
+
+def test_no_argument_makes_them_read_or_write_past_an_array():
+    table, v, pr, pi, fac = _data(48, seed=4)
+    whole, got = np.empty(3), np.empty(3)
+    _call_dots(table, v, 32, whole)
+    _call_dots(table, v, 40, got)                   # not whole lanes: the partial block is not read
+    assert np.array_equal(got, whole)
+    _call_dots(table[:, :32].copy(), v[:32].copy(), 10_000, got)   # m_pad past the arrays: cut to them
+    assert np.array_equal(got, whole)
+    out = np.full(3, 7.0)
+    _call_dots(table[:2].copy(), v, 48, out)        # rows 3 and 4 do not exist: nothing read or written
+    assert np.array_equal(out, np.full(3, 7.0))
+    short = np.full(2, 7.0)
+    _call_dots(table, v, 48, short)                 # out too short for the three rows: nothing written
+    assert np.array_equal(short, np.full(2, 7.0))
+    pr1, pi1 = pr.copy(), pi.copy()
+    _call_rotate(pr1, pi1, pr[:20].copy(), pi, 48)  # sr shorter: the rotation stops at its last whole block
+    assert np.array_equal(pr1[16:], pr[16:]) and not np.array_equal(pr1[:16], pr[:16])
+
+
+def test_read_only_outputs_are_a_typing_error():
+    table, v, pr, pi, _ = _data(16)
+    out = np.empty(3)
+    out.flags.writeable = False
+    with pytest.raises(numba.core.errors.TypingError):
+        _call_dots(table, v, 16, out)
+    pr.flags.writeable = False
+    with pytest.raises(numba.core.errors.TypingError):
+        _call_rotate(pr, pi, pi, pi, 16)
 
 
 @pytest.mark.parametrize("m_pad", [0, 16, 304])
@@ -145,7 +175,6 @@ def test_wrong_argument_types_are_a_typing_error_not_a_crash():
 def test_pow2_is_exact_over_the_normal_range():
     n = np.arange(-1022, 1024, dtype=np.int64)
     assert np.array_equal(_call_pow2(n), np.ldexp(1.0, n))
-    assert _call_pow2(np.array([0, 1, -1]))[2] == 0.5 and math.isfinite(_call_pow2(np.array([1023]))[0])
 
 
 @pytest.mark.parametrize("shape", [(5,), (3, 304), (2, 9, 16)])
