@@ -271,14 +271,14 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
         record_row(b, n_steps, plant, sea, case, state, rec, cols)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, one after another (small batches: no thread start-up)."""
     for b in range(state[0].shape[0]):
         advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols)
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, nogil=True)
 def advance_parallel(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, spread over the cores."""
     for b in numba.prange(state[0].shape[0]):
@@ -313,7 +313,7 @@ def sense_case(b, t, plant, sea, case, state, noise, sensors, out):
     out[7] = x[0] + speed_noise * noise[7]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def read_sensors(t, plant, sea, case, state, noise, sensors, out):
     """:func:`sense_case` for every case: noise (n, 8), out (n, 8)."""
     for b in range(out.shape[0]):
@@ -365,7 +365,7 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
         advance_case(b, k, min(k + per_tick, n_steps), n_steps, plant, sea, case, state, rec, cols)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                      patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
     """:func:`run_case_ticks` for every case, one after another."""
@@ -374,7 +374,7 @@ def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, r
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, nogil=True)
 def run_ticks_parallel(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
     """:func:`run_case_ticks` for every case, spread over the cores."""

@@ -151,3 +151,48 @@ def test_compiled_lti_steps_are_their_python_steps(pd_model, pd_scenario, which)
         rate = np.abs(np.diff(fast[f"{surface}_order"])) / s.dt
         assert rate.max() == pytest.approx(pd_model.boat.limits.plane_rate()[surface])
     assert fast.metrics["depth_error_rms_m"] < 1.0 and abs(fast["psi"][-1] - math.radians(20.0)) < math.radians(3)
+
+
+@pytest.mark.parametrize("batch", [1, 4])
+def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, monkeypatch, batch):
+    """The compiled kernels release the GIL: a Dask worker's event loop (heartbeats, handing
+    over finished chunks) or a live view keeps running while a batch computes. With the GIL
+    held, the other thread could not run at all inside a kernel call (without nogil this test
+    saw 3 beats in 0.23 s of kernel). Batches below PARALLEL_BATCH, as here, take the serial
+    kernel; numba's parallel launch releases the GIL of its own accord."""
+    import threading
+    import time
+
+    from subsim_ctrl.simulation import step
+
+    scenario = pd_scenario.replace(duration=1200.0)
+    cases = [scenario.replace(seed=1 + i) for i in range(batch)]
+    controllers = design_batch(pd_model, cases) if batch > 1 else design_for(pd_model, scenario)
+
+    def run():
+        if batch > 1:
+            simulate_cases(pd_model, cases, controllers, signals=METRIC_SIGNALS)
+        else:
+            simulate(pd_model, scenario, controllers)
+
+    run()                                                    # compiled and warm
+    spans = []
+    for name in ("run_ticks_serial", "run_ticks_parallel"):
+        kernel = getattr(step, name)
+
+        def timed(*args, kernel=kernel):
+            t0 = time.perf_counter()
+            kernel(*args)
+            spans.append((t0, time.perf_counter()))
+        monkeypatch.setattr(step, name, timed)
+    worker = threading.Thread(target=run)
+    beats = []
+    worker.start()
+    while worker.is_alive():
+        beats.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    inside = sum(any(a < t < b for a, b in spans) for t in beats)
+    in_kernels = sum(b - a for a, b in spans)
+    assert in_kernels > 0.05
+    assert inside >= 0.2 * in_kernels / 0.0011, (inside, in_kernels)
