@@ -150,17 +150,27 @@ def _vector_at(builder, base, offset):
     return builder.bitcast(builder.gep(base, [offset]), vec.as_pointer())
 
 
+def _load(builder, base, offset):
+    """The W doubles at ``offset`` of the double pointer ``base`` (no alignment assumed)."""
+    return builder.load(_vector_at(builder, base, offset), align=8)
+
+
+def _store(builder, value, base, offset):
+    """Store the W doubles ``value`` at ``offset`` of ``base``."""
+    builder.store(value, _vector_at(builder, base, offset), align=8)
+
+
 def _rotate_block(builder, fma, data, offset, pi=None):
     """(pr, pi) *= (sr, si) for the W elements at ``offset`` of data = (pr, pi, sr, si) pointers;
     ``pi`` the block of pi when already loaded."""
-    pr = builder.load(_vector_at(builder, data[0], offset), align=8)
-    pi = builder.load(_vector_at(builder, data[1], offset), align=8) if pi is None else pi
-    sr = builder.load(_vector_at(builder, data[2], offset), align=8)
-    si = builder.load(_vector_at(builder, data[3], offset), align=8)
+    pr = _load(builder, data[0], offset)
+    pi = _load(builder, data[1], offset) if pi is None else pi
+    sr = _load(builder, data[2], offset)
+    si = _load(builder, data[3], offset)
     re = builder.call(fma, [pr, sr, builder.fneg(_exact(builder.fmul(pi, si)))])
     im = builder.call(fma, [pi, sr, _exact(builder.fmul(pr, si))])
-    builder.store(re, _vector_at(builder, data[0], offset), align=8)
-    builder.store(im, _vector_at(builder, data[1], offset), align=8)
+    _store(builder, re, data[0], offset)
+    _store(builder, im, data[1], offset)
 
 
 def _exact(instr):
@@ -255,20 +265,17 @@ def _codegen(rows: tuple[int, ...], lanes: int, kind: str, n_cos: int = 0):
         row_ptr = [builder.gep(tab.data, [builder.mul(row_stride, ir.Constant(i64, r))]) for r in rows]
         zero = ir.Constant(vec, [0.0] * W)
 
-        def load(base, o):
-            return builder.load(_vector_at(builder, base, o), align=8)
-
         def body(i, acc):             # acc: the partial sums, row after row, per_row vectors each
             offsets = [builder.add(i, ir.Constant(i64, h * W)) for h in range(per_row)]
             if kind == "scaled":
-                fac = [load(data[2], o) for o in offsets]
-                on_cos = [_exact(builder.fmul(load(data[0], o), f)) for o, f in zip(offsets, fac)]
-                on_sin = [_exact(builder.fmul(load(data[1], o), f)) for o, f in zip(offsets, fac)]
+                fac = [_load(builder, data[2], o) for o in offsets]
+                on_cos = [_exact(builder.fmul(_load(builder, data[0], o), f)) for o, f in zip(offsets, fac)]
+                on_sin = [_exact(builder.fmul(_load(builder, data[1], o), f)) for o, f in zip(offsets, fac)]
                 source = [on_cos if r < n_cos else on_sin for r in range(len(rows))]
             else:
-                vals = [load(data[1] if kind == "rotate" else data[0], o) for o in offsets]
+                vals = [_load(builder, data[1] if kind == "rotate" else data[0], o) for o in offsets]
                 source = [vals] * len(rows)
-            new = [builder.call(fma, [load(row_ptr[r], o), source[r][h], acc[r * per_row + h]])
+            new = [builder.call(fma, [_load(builder, row_ptr[r], o), source[r][h], acc[r * per_row + h]])
                    for r in range(len(rows)) for h, o in enumerate(offsets)]
             if kind == "rotate":
                 for h, o in enumerate(offsets):

@@ -22,7 +22,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ScenarioError
-from ..seaway.loads import LANES, StackedSeaways
+from ..seaway.loads import StackedSeaways, padded
 from ..seaway.simd import aligned_zeros
 from ..sensors import DepthGauge, InertialUnit, SpeedLog
 from ..signals import CourseMeasurement, CourseReference, DepthReference, DepthSensors, PlaneCommand
@@ -126,7 +126,7 @@ def _padded(*arrays) -> tuple:
     """(u, m) arrays zero-padded to (u, m_pad), m_pad a whole number of lanes (zero amplitude
     adds exactly nothing)."""
     m = arrays[0].shape[1]
-    m_pad = -(-m // LANES) * LANES
+    m_pad = padded(m)
     out = []
     for a in arrays:
         p = aligned_zeros((a.shape[0], m_pad))
