@@ -103,28 +103,49 @@ def test_no_choice_once_numba_has_compiled(tmp_path):
     assert ours == "None" and codegen == _host_features()
 
 
+#: Saves the wave loads of 40 boats (the parallel kernel) and of one (the serial kernel) to argv[1].
+_LOADS = ("import sys, numpy as np, subsim_ctrl as sc\n"
+          "from subsim_ctrl.seaway.loads import WaveLoads\n"
+          "from subsim_ctrl.simulation.scenario import load_scenario\n"
+          "from subsim_ctrl.simulation.simulator import seaway_for\n"
+          "rng = np.random.default_rng(3)\n"
+          "x = np.zeros((40, 12)); x[:, 0] = 3; x[:, 6:8] = rng.uniform(-90, 90, (40, 2))\n"
+          "x[:, 8] = rng.uniform(4, 30, 40); x[:, 9:] = rng.uniform(-0.3, 0.3, (40, 3))\n"
+          "w = WaveLoads(seaway_for(load_scenario('periscope-depth').replace(sea_state=4)), sc.load_boat('generic'))\n"
+          "np.save(sys.argv[1], np.concatenate(w(7.3, x) + w(7.3, x[:1])))\n")
+
+
+def _loads_run(tmp_path, name: str, cache: str, features: str | None = None) -> np.ndarray:
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / cache)
+    if features:
+        env["NUMBA_CPU_FEATURES"] = features
+    path = tmp_path / f"{name}.npy"
+    subprocess.run([sys.executable, "-c", _LOADS, str(path)], env=env, check=True)
+    return np.load(path)
+
+
 def test_wave_loads_do_not_depend_on_the_vector_width(tmp_path):
     """The loads' sums are ordered in the code, so 256- and 512-bit builds agree to the last bit."""
     host = _host_features()
     if "+avx512f" not in host.split(","):
         pytest.skip("no AVX-512 on this machine: one vector width only")
-    code = ("import sys, numpy as np, subsim_ctrl as sc\n"
-            "from subsim_ctrl.seaway.loads import WaveLoads\n"
-            "from subsim_ctrl.simulation.scenario import load_scenario\n"
-            "from subsim_ctrl.simulation.simulator import seaway_for\n"
-            "rng = np.random.default_rng(3)\n"
-            "x = np.zeros((40, 12)); x[:, 0] = 3; x[:, 6:8] = rng.uniform(-90, 90, (40, 2))\n"
-            "x[:, 8] = rng.uniform(4, 30, 40); x[:, 9:] = rng.uniform(-0.3, 0.3, (40, 3))\n"
-            "w = WaveLoads(seaway_for(load_scenario('periscope-depth').replace(sea_state=4)), sc.load_boat('generic'))\n"
-            "np.save(sys.argv[1], np.concatenate(w(7.3, x)))\n")
-    runs = {}
-    for name, features in (("wide", None), ("narrow", host)):
-        env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CPU_FEATURES", "NUMBA_CPU_NAME")}
-        env["NUMBA_CACHE_DIR"] = str(tmp_path / name)
-        if features:
-            env["NUMBA_CPU_FEATURES"] = features
-        path = tmp_path / f"{name}.npy"
-        subprocess.run([sys.executable, "-c", code, str(path)], env=env, check=True)
-        runs[name] = np.load(path)
+    runs = {name: _loads_run(tmp_path, name, name, features) for name, features in (("wide", None),
+                                                                                     ("narrow", host))}
     assert np.isfinite(runs["wide"]).all() and np.abs(runs["wide"]).max() > 0
     assert np.array_equal(runs["wide"], runs["narrow"])
+
+
+def test_wave_loads_compiled_here_equal_the_loads_from_the_cache(tmp_path):
+    """The process that compiles a kernel and every later process, which loads it from the cache,
+    get the same bits (a campaign's parent and its workers; the precompile step and the runs).
+    Before the loads took their work arrays from the caller (they allocated them inside), they
+    did not: the compiling process's loads differed in the last bits (up to 9e-10 N) from the
+    cached kernel's, and this test failed. Why the old kernel's two builds rounded differently
+    was not pinned down."""
+    compiled = _loads_run(tmp_path, "compiled", "cache")
+    assert len(list((tmp_path / "cache").rglob("*.nbi"))) > 0          # it did write the cache
+    loaded = _loads_run(tmp_path, "loaded", "cache")
+    assert np.isfinite(compiled).all() and np.abs(compiled).max() > 0
+    assert np.array_equal(compiled, loaded)
+

@@ -51,7 +51,8 @@ ETA_MINUS_ONE_MAX = 3.0
 
 @numba.njit(cache=True)
 def _lu_solve6(lu, piv, b):
-    """Solve (P L U) y = b in place for a 6-vector, LAPACK getrf factors (scipy lu_factor)."""
+    """Solve (P L U) y = b in place for the first 6 entries of b, LAPACK getrf factors (scipy
+    lu_factor)."""
     for i in range(6):
         j = piv[i]
         if j != i:
@@ -90,7 +91,7 @@ def standard_equations(x, u, f, k, par, lu, piv, out):
     lu, piv : (6, 6) float64, (6,) int
         LU factors of the total mass matrix.
     out : (n, 12) float64
-        Written with dx/dt (same units per second).
+        Written with dx/dt (same units per second); it must not share memory with x, u or f.
     """
     m = par[P.m]
     W = par[P.W]
@@ -107,7 +108,6 @@ def standard_equations(x, u, f, k, par, lu, piv, out):
     Ixy = par[P.I_xy]
     Iyz = par[P.I_yz]
     Izx = par[P.I_zx]
-    rhs = np.empty(6)
     for i in range(x.shape[0]):
         uu = x[i, 0]
         v = x[i, 1]
@@ -214,17 +214,16 @@ def standard_equations(x, u, f, k, par, lu, piv, out):
         N -= ((Iy - Ix) * p * q - r * p * Iyz + (q * q - p * p) * Ixy + r * q * Izx
               + m * (xG * (-w * p + uu * r) - yG * (-v * r + w * q)))
 
-        rhs[0] = X + f[i, 0]
-        rhs[1] = Y + f[i, 1]
-        rhs[2] = Z + f[i, 2]
-        rhs[3] = K + f[i, 3]
-        rhs[4] = Mm + f[i, 4]
-        rhs[5] = N + f[i, 5]
-        _lu_solve6(lu, piv, rhs)
-        for j in range(6):
-            out[i, j] = rhs[j]
+        row = out[i]                        # the loads, then (solved in place) the accelerations
+        row[0] = X + f[i, 0]
+        row[1] = Y + f[i, 1]
+        row[2] = Z + f[i, 2]
+        row[3] = K + f[i, 3]
+        row[4] = Mm + f[i, 4]
+        row[5] = N + f[i, 5]
+        _lu_solve6(lu, piv, row)
 
-        euler_kinematics(uu, v, w, p, q, r, sph, cph, sth, cth, psi, out[i])
+        euler_kinematics(uu, v, w, p, q, r, sph, cph, sth, cth, psi, row)
 
 
 @numba.njit(inline="always")
@@ -264,18 +263,20 @@ def midpoint_pose(x, x_prev, dt, out):
 
 
 @numba.njit(cache=True)
-def rk4_step(x, u, f, dt, k, par, lu, piv, out):
+def rk4_step(x, u, f, dt, k, par, lu, piv, out, stages):
     """One classic RK4 step of ``standard_equations`` for a batch, inputs and forcing held.
 
     x (n, 12), u (n, 4), f (n, 6); writes out (n, 12). The same kernel as the right-hand
-    side, fused so that one call does the four stages.
+    side, fused so that one call does the four stages. ``stages`` (5, n, 12) is scratch for
+    the four slopes and the intermediate state (the engine keeps one per case, so a step
+    allocates nothing); it must not share memory with the other arrays.
     """
     n = x.shape[0]
-    k1 = np.empty((n, 12))
-    k2 = np.empty((n, 12))
-    k3 = np.empty((n, 12))
-    k4 = np.empty((n, 12))
-    tmp = np.empty((n, 12))
+    k1 = stages[0]
+    k2 = stages[1]
+    k3 = stages[2]
+    k4 = stages[3]
+    tmp = stages[4]
     standard_equations(x, u, f, k, par, lu, piv, k1)
     for i in range(n):
         for j in range(12):

@@ -146,7 +146,8 @@ class StandardModel:
         ub = _flat(np.asarray(u, dtype=float), shape, n, N_INPUTS)
         fb = _flat(f, shape, n, N_FORCES)
         o = out.reshape(n, N_STATES)
-        rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o)
+        rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o,
+                 np.empty((5, n, N_STATES)))
         return out
 
     def as_nlsys(self, name: str | None = None, forcing=None):

@@ -145,9 +145,17 @@ _SIN_ROWS_ROTATE = lane_dots_rotating((5, 6, 7, 8), LANES)
 _APPENDAGE_ROWS = lane_dots_scaled((0, 1), (5,), LANES)
 
 
+@numba.njit(inline="always", cache=True)
+def loads_work_size(m_pad: int, n_app: int) -> int:
+    """Doubles of the work array :func:`_boat_loads` needs for m_pad (padded) components and
+    n_app appendages: the nine sums, the two load vectors, the appendages' wave velocities, and
+    the four phasor rows on cache lines."""
+    return 21 + 3 * n_app + ALIGN // 8 + 4 * m_pad
+
+
 @numba.njit(cache=True, fastmath=_FASTMATH)
 def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_a, rho,
-                apps, app_fac, out1, out2):
+                apps, app_fac, out1, out2, work):
     """Strip-theory wave loads of one boat in state xb (12,); writes out1, out2 (6,).
 
     Components (m,) in ascending wavenumber; ``table`` (9, padded(m)) from component_table;
@@ -156,6 +164,8 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
     takes no wave load: it is out of the water, where the linear field's e^{-kz} would grow
     without bound (the simulators end a run when the hull reaches the surface; this keeps the
     loads finite on the way). NaN and infinity propagate to the simulator's finiteness check.
+    ``work`` (>= loads_work_size(padded(m), n_app),) is scratch, so that a call allocates
+    nothing (the engine keeps one per case).
     """
     n_st = S.shape[0]
     n_app = apps.shape[0]
@@ -188,12 +198,23 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
         while m > 0 and k[m - 1] * shallowest > ATTENUATION_CUTOFF:
             m -= 1
     m_pad = padded(m)
+    if work.shape[0] < loads_work_size(m_pad, n_app):
+        raise ValueError("_boat_loads: the work array is shorter than loads_work_size")
     # phasor e^{-k d + i theta} at the first station (pr, pi) and its ratio between stations
     # (sr, si); the padding lanes are zero and add exactly nothing
-    buf = np.zeros(4 * m_pad + ALIGN // 8)
-    start = (-buf.ctypes.data % ALIGN) // 8          # rows on cache lines, as aligned_zeros
-    work = buf[start:start + 4 * m_pad].reshape((4, m_pad))
-    pr, pi, sr, si = work[0], work[1], work[2], work[3]
+    sums = work[0:9]
+    F1 = work[9:15]
+    F2 = work[15:21]
+    app_v = work[21:21 + 3 * n_app].reshape((n_app, 3))   # earth vx vy w_up at each appendage
+    for c in range(21 + 3 * n_app):
+        work[c] = 0.0
+    base = 21 + 3 * n_app
+    start = base + (-(work.ctypes.data + 8 * base) % ALIGN) // 8     # rows on cache lines, as aligned_zeros
+    phasors = work[start:start + 4 * m_pad].reshape((4, m_pad))
+    pr, pi, sr, si = phasors[0], phasors[1], phasors[2], phasors[3]
+    for r in range(4):
+        for i in range(m, m_pad):
+            phasors[r, i] = 0.0
     for i in range(m):
         ki = k[i]
         horiz = cosd[i] * R00 + sind[i] * R10       # wave direction . body x axis
@@ -208,10 +229,6 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
         ss, cs = sincos(dxi * rate_im)
         sr[i] = smag * cs
         si[i] = smag * ss
-    sums = np.empty(9)
-    F1 = np.zeros(6)
-    F2 = np.zeros(6)
-    app_v = np.zeros((n_app, 3))  # earth vx vy w_up at each appendage
     for j in range(n_st):
         xi = xi0 + j * dxi
         if Z0 + R20 * xi >= 0.0:     # a section whose centre is above the mean surface takes no load
@@ -277,10 +294,11 @@ def _wave_loads_serial(t, x, index, omega, k, cosd, sind, phase, table, xi0, dxi
     """One boat after another (no thread start-up cost: the single-boat path). Boat b is at time
     t[b] [s] in seaway index[b]: components (u, m), table (u, 9, padded(m)), app_fac (u, n_app,
     padded(m))."""
+    work = np.empty(loads_work_size(table.shape[2], apps.shape[0]))
     for b in range(x.shape[0]):
         u = index[b]
         _boat_loads(t[b], x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
-                    dm_a, rho, apps, app_fac[u], out1[b], out2[b])
+                    dm_a, rho, apps, app_fac[u], out1[b], out2[b], work)
 
 
 @numba.njit(parallel=True, cache=True)
@@ -290,7 +308,8 @@ def _wave_loads_parallel(t, x, index, omega, k, cosd, sind, phase, table, xi0, d
     for b in numba.prange(x.shape[0]):
         u = index[b]
         _boat_loads(t[b], x[b], omega[u], k[u], cosd[u], sind[u], phase[u], table[u], xi0, dxi, S, m_a,
-                    dm_a, rho, apps, app_fac[u], out1[b], out2[b])
+                    dm_a, rho, apps, app_fac[u], out1[b], out2[b],
+                    np.empty(loads_work_size(table.shape[2], apps.shape[0])))
 
 
 #: Batches at least this large use all cores.

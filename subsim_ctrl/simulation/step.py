@@ -40,12 +40,13 @@ The arguments travel in a few tuples, built once per batch by the engine:
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
 
 from ..model.rhs import midpoint_pose, rk4_step
-from ..seaway.loads import _boat_loads
+from ..seaway.loads import _boat_loads, loads_work_size
 from ..seaway.loads import _FASTMATH, ATTENUATION_CUTOFF, LANES, padded
 from ..seaway.trig import exp, sincos
 from ..submodels.actuators import actuator_advance, pattern_orders
@@ -66,6 +67,23 @@ if any(SIGNAL_INDEX[k] != v for k, v in _ROW.items()) or len(SIGNALS) != 39 \
         or SIGNALS[20:25] != HELD:
     raise ImportError("simulation.step: the row layout no longer matches result.SIGNALS")
 N_SIGNALS = len(SIGNALS)
+
+#: The work arrays of one case's plant step, made once per case for a block of ticks
+#: (:func:`new_scratch`) so that a step allocates nothing: u_in (1, 4) the held inputs, f (1, 6)
+#: the held loads, x_mid and x_new (1, 12), w1 and w2 (6,) the wave loads, end (3,) the surface
+#: angles at the step's end, stages (5, 1, 12) for ``rk4_step``, row (N_SIGNALS,) a recorded row,
+#: north and east (3,) the body points, loads (``loads_work_size``,) for ``_boat_loads``, lanes
+#: (3, LANES) for the wave heads.
+Scratch = namedtuple("Scratch", ("u_in", "f", "x_mid", "x_new", "w1", "w2", "end", "stages", "row", "north",
+                                 "east", "loads", "lanes"))
+
+
+@numba.njit(cache=True)
+def new_scratch(sea):
+    """A :data:`Scratch` for the cases of the stacked seaways ``sea``."""
+    return Scratch(np.empty((1, 4)), np.empty((1, 6)), np.empty((1, 12)), np.empty((1, 12)), np.empty(6),
+                   np.empty(6), np.empty(3), np.empty((5, 1, 12)), np.empty(N_SIGNALS), np.empty(3), np.empty(3),
+                   np.empty(loads_work_size(sea[6].shape[2], sea[17].shape[0])), np.empty((3, LANES)))
 
 
 @numba.njit(cache=True)
@@ -94,16 +112,18 @@ def _lanes_total(lanes, row):
 
 
 @numba.njit(cache=True, fastmath=_FASTMATH)
-def gauge_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
+def gauge_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order, lanes):
     """Wave pressure head [m] at (north x, east y, depth d) [m]: the first-order field attenuated
     by e^{-k d}, plus the mean second-order head if asked. Components (m_pad,) zero-padded to
     whole lanes, in ascending wavenumber; those attenuated below e^-ATTENUATION_CUTOFF add
-    nothing and are left out. Summed in lanes of a fixed order (see ``seaway.loads.LANES``)."""
+    nothing and are left out. Summed in lanes of a fixed order (see ``seaway.loads.LANES``);
+    lanes (>= 1, LANES) is scratch."""
     d = max(d, 0.0)
     m = amp.shape[0]
     while m > 0 and k[m - 1] * d > ATTENUATION_CUTOFF:
         m -= 1
-    lanes = np.zeros((1, LANES))
+    for ln in range(LANES):
+        lanes[0, ln] = 0.0
     for ib in range(0, padded(m), LANES):
         for ln in range(LANES):
             i = ib + ln
@@ -116,12 +136,15 @@ def gauge_head(t, x, y, d, amp, k, kx, ky, omega, phase, second_order):
 
 
 @numba.njit(cache=True, fastmath=_FASTMATH)
-def surface_elevations(t, north, east, amp, kx, ky, omega, phase, out):
+def surface_elevations(t, north, east, amp, kx, ky, omega, phase, out, lanes):
     """Surface elevation [m] above three earth points (north, east (3,) [m]) into out (3,).
-    Components (m_pad,) zero-padded to whole lanes; summed in lanes of a fixed order."""
+    Components (m_pad,) zero-padded to whole lanes; summed in lanes of a fixed order; lanes
+    (3, LANES) is scratch."""
     n0, n1, n2 = north[0], north[1], north[2]
     e0, e1, e2 = east[0], east[1], east[2]
-    lanes = np.zeros((3, LANES))
+    for p in range(3):
+        for ln in range(LANES):
+            lanes[p, ln] = 0.0
     for ib in range(0, amp.shape[0], LANES):
         for ln in range(LANES):
             i = ib + ln
@@ -135,11 +158,16 @@ def surface_elevations(t, north, east, amp, kx, ky, omega, phase, out):
 
 
 @numba.njit(cache=True)
-def point_earth(x, p):
-    """Earth position (north, east, down) [m] of the body point p (3,) for the state x (12,)."""
-    sph, cph = math.sin(x[9]), math.cos(x[9])
-    sth, cth = math.sin(x[10]), math.cos(x[10])
-    sps, cps = math.sin(x[11]), math.cos(x[11])
+def attitude(x):
+    """(sin phi, cos phi, sin theta, cos theta, sin psi, cos psi) of the state x (12,)."""
+    return math.sin(x[9]), math.cos(x[9]), math.sin(x[10]), math.cos(x[10]), math.sin(x[11]), math.cos(x[11])
+
+
+@numba.njit(cache=True)
+def point_earth(x, p, att):
+    """Earth position (north, east, down) [m] of the body point p (3,) for the state x (12,),
+    ``att`` its :func:`attitude`."""
+    sph, cph, sth, cth, sps, cps = att
     north = x[6] + p[0] * cps * cth + p[1] * (cps * sth * sph - sps * cph) + p[2] * (cps * sth * cph + sps * sph)
     east = x[7] + p[0] * sps * cth + p[1] * (sps * sth * sph + cps * cph) + p[2] * (sps * sth * cph - cps * sph)
     down = x[8] - p[0] * sth + p[1] * cth * sph + p[2] * cth * cph
@@ -147,14 +175,15 @@ def point_earth(x, p):
 
 
 @numba.njit(cache=True)
-def record_row(b, kk, plant, sea, case, state, rec, cols):
+def record_row(b, kk, plant, sea, case, state, rec, cols, scratch):
     """Write row ``kk`` (time kk dt) of case b: the state, surfaces, orders, held signals,
-    loads, and the depth of the sail top, mast head and hull top with the surface above each."""
+    loads, and the depth of the sail top, mast head and hull top with the surface above each.
+    ``scratch`` a :data:`Scratch`."""
     x = state[0][b]
     angles = state[1][b]
     dt = plant[4]
     t = kk * dt
-    row = np.empty(N_SIGNALS)
+    row = scratch.row
     for j in range(12):
         row[j] = x[j]
     for j in range(3):
@@ -171,13 +200,15 @@ def record_row(b, kk, plant, sea, case, state, rec, cols):
     row[29] = state[9][b, 2]
     row[30] = state[9][b, 4]
     row[31] = blown_weight(state[4][b], plant[8], plant[9], plant[10]) if case[13][b] else 0.0
-    north = np.empty(3)
-    east = np.empty(3)
+    north = scratch.north
+    east = scratch.east
+    att = attitude(x)
     for p in range(3):
-        north[p], east[p], row[35 + p] = point_earth(x, plant[14][p])
+        north[p], east[p], row[35 + p] = point_earth(x, plant[14][p], att)
     if case[12][b]:
         u = sea[0][b]
-        surface_elevations(t, north, east, sea[18][u], sea[19][u], sea[20][u], sea[21][u], sea[22][u], row[32:35])
+        surface_elevations(t, north, east, sea[18][u], sea[19][u], sea[20][u], sea[21][u], sea[22][u], row[32:35],
+                           scratch.lanes)
     else:
         row[32:35] = 0.0
     for p in range(3):
@@ -189,11 +220,12 @@ def record_row(b, kk, plant, sea, case, state, rec, cols):
         rec[b, kk, c] = row[cols[c]]
 
 
-@numba.njit(cache=True)
-def plant_loads(b, t, plant, sea, case, state, angles, f, x_mid, w1, w2):
-    """The loads f (1, 6) held over the step from time t [s]: blown ballast, plane stall at the
-    surface ``angles`` (3,) [rad] held over the step, and the wave loads (first order into state
-    loads1, suction into loads2) at the step's midpoint."""
+@numba.njit(cache=True, inline="always")
+def plant_loads(b, t, plant, sea, case, state, angles, scratch):
+    """The loads scratch.f (1, 6) held over the step from time t [s]: blown ballast, plane stall
+    at the surface ``angles`` (3,) [rad] held over the step, and the wave loads (first order into
+    state loads1, suction into loads2) at the step's midpoint."""
+    f, x_mid, w1, w2 = scratch.f, scratch.x_mid, scratch.w1, scratch.w2
     x = state[0][b]
     for j in range(6):
         f[0, j] = 0.0
@@ -204,33 +236,28 @@ def plant_loads(b, t, plant, sea, case, state, angles, f, x_mid, w1, w2):
         midpoint_pose(state[0][b:b + 1], state[14][b:b + 1], plant[4], x_mid)
         u = sea[0][b]
         _boat_loads(t + 0.5 * plant[4], x_mid[0], sea[1][u], sea[2][u], sea[3][u], sea[4][u], sea[5][u],
-                    sea[6][u], sea[11], sea[12], sea[13], sea[14], sea[15], sea[16], sea[17], sea[7][u], w1, w2)
+                    sea[6][u], sea[11], sea[12], sea[13], sea[14], sea[15], sea[16], sea[17], sea[7][u], w1, w2,
+                    scratch.loads)
         for j in range(6):
             state[8][b, j] = w1[j]
             state[9][b, j] = w2[j]
             f[0, j] += w1[j] + w2[j]
 
 
-@numba.njit(cache=True)
-def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
+@numba.njit(cache=True, inline="always")
+def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch):
     """Advance case b from step k0 to k1 (orders held), stopping it where a stop rule says.
 
     On a stop the case's ``status`` and ``last`` (its last recorded row) are set: a diverged
     case keeps its last reachable state (the unreachable one goes to ``x_bad``); otherwise the
     state that broke the rule is recorded as the last row. A case that reaches ``n_steps``
-    records its final row there.
+    records its final row there. ``scratch`` a :data:`Scratch` (a step allocates nothing).
     """
     status, last = state[11], state[12]
     x = state[0][b]
     dt = plant[4]
     angles = state[1][b]
-    u_in = np.empty((1, 4))
-    f = np.empty((1, 6))
-    x_mid = np.empty((1, 12))
-    x_new = np.empty((1, 12))
-    w1 = np.empty(6)
-    w2 = np.empty(6)
-    end = np.empty(3)
+    u_in, f, x_new, end = scratch.u_in, scratch.f, scratch.x_new, scratch.end
     for kk in range(k0, k1):
         if status[b] != RUNNING:
             return
@@ -245,9 +272,9 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
         if case[13][b]:
             ballast_advance(state[4][b], state[5][b], state[6][b], state[7][b], case[4][b], case[14][b], t, dt,
                             x[8], plant[8], plant[9], plant[10])
-        plant_loads(b, t, plant, sea, case, state, u_in[0, :3], f, x_mid, w1, w2)
-        record_row(b, kk, plant, sea, case, state, rec, cols)
-        rk4_step(state[0][b:b + 1], u_in, f, dt, plant[0], plant[1], plant[2], plant[3], x_new)
+        plant_loads(b, t, plant, sea, case, state, u_in[0, :3], scratch)
+        record_row(b, kk, plant, sea, case, state, rec, cols, scratch)
+        rk4_step(state[0][b:b + 1], u_in, f, dt, plant[0], plant[1], plant[2], plant[3], x_new, scratch.stages)
         code = stop_code(x_new[0], plant[11], plant[12], case[11][b], plant[13])
         if code == DIVERGED:
             status[b] = DIVERGED
@@ -264,45 +291,47 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols):
         if code != RUNNING:
             status[b] = code
             last[b] = kk + 1
-            record_row(b, kk + 1, plant, sea, case, state, rec, cols)
+            record_row(b, kk + 1, plant, sea, case, state, rec, cols, scratch)
             return
     if k1 == n_steps and status[b] == RUNNING:
         last[b] = n_steps
-        record_row(b, n_steps, plant, sea, case, state, rec, cols)
+        record_row(b, n_steps, plant, sea, case, state, rec, cols, scratch)
 
 
 @numba.njit(cache=True, nogil=True)
 def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, one after another (small batches: no thread start-up)."""
+    scratch = new_scratch(sea)
     for b in range(state[0].shape[0]):
-        advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols)
+        advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
 def advance_parallel(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, spread over the cores."""
     for b in numba.prange(state[0].shape[0]):
-        advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols)
+        advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, new_scratch(sea))
 
 
-@numba.njit(cache=True)
-def sense_case(b, t, plant, sea, case, state, noise, sensors, out):
+@numba.njit(cache=True, inline="always")
+def sense_case(b, t, plant, sea, case, state, noise, sensors, out, lanes):
     """Sensor readings of case b at time t [s] from its state and its noise row (8,), into out
     (8,): gauge [m], imu phi theta psi [rad] p q r [rad/s], speed [m/s].
 
     The gauge reads the depth of its position plus the wave pressure head there (with the mean
     second-order head if asked), bias, noise and quantisation; the imu adds noise (heading
     wrapped to (-pi, pi]); the log reads u with noise. ``sensors`` = (gauge position (3,),
-    [bias, noise, quantisation, second order] (4,), imu noise (6,), speed noise).
+    [bias, noise, quantisation, second order] (4,), imu noise (6,), speed noise); lanes (>= 1,
+    LANES) scratch for the head.
     """
     gauge_pos, gauge_par, imu_scale, speed_noise = sensors
     x = state[0][b]
-    north, east, down = point_earth(x, gauge_pos)
+    north, east, down = point_earth(x, gauge_pos, attitude(x))
     reading = down + gauge_par[0]
     if case[12][b]:
         u = sea[0][b]
         reading += gauge_head(t, north, east, down, sea[18][u], sea[23][u], sea[19][u], sea[20][u],
-                              sea[21][u], sea[22][u], gauge_par[3] != 0.0)
+                              sea[21][u], sea[22][u], gauge_par[3] != 0.0, lanes)
     reading += gauge_par[1] * noise[0]
     q = gauge_par[2]
     out[0] = round(reading / q) * q if q > 0 else reading
@@ -316,8 +345,9 @@ def sense_case(b, t, plant, sea, case, state, noise, sensors, out):
 @numba.njit(cache=True, nogil=True)
 def read_sensors(t, plant, sea, case, state, noise, sensors, out):
     """:func:`sense_case` for every case: noise (n, 8), out (n, 8)."""
+    lanes = np.empty((1, LANES))
     for b in range(out.shape[0]):
-        sense_case(b, t, plant, sea, case, state, noise[b], sensors, out[b])
+        sense_case(b, t, plant, sea, case, state, noise[b], sensors, out[b], lanes)
 
 
 @numba.njit(cache=True)
@@ -333,6 +363,7 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
     """
     status = state[11]
     dt = plant[4]
+    scratch = new_scratch(sea)
     reading = np.empty(8)
     meas = np.empty(6)
     cmd = np.empty(2)
@@ -344,7 +375,7 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
         if status[b] != RUNNING or k >= n_steps:
             return
         t = k * dt
-        sense_case(b, t, plant, sea, case, state, noise[tick - tick0, b], sensors, reading)
+        sense_case(b, t, plant, sea, case, state, noise[tick - tick0, b], sensors, reading, scratch.lanes)
         held[b, 0] = reading[0]
         if est != NONE:
             estimator_step(est, est_par, b, est_state, reading[0], reading[2], reading[5], reading[7], angles[b, 0],
@@ -362,22 +393,17 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
                         in_force(t, case[8][b], case[9][b], case[10][b]), cmd)
             orders[b, 2] = cmd[0]
         pattern_orders(t, patterns[0][b], patterns[1][b], patterns[2], orders[b])
-        advance_case(b, k, min(k + per_tick, n_steps), n_steps, plant, sea, case, state, rec, cols)
-
-
-@numba.njit(cache=True, nogil=True)
-def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
-                     patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
-    """:func:`run_case_ticks` for every case, one after another."""
-    for b in range(state[0].shape[0]):
-        run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
-                       patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
+        advance_case(b, k, min(k + per_tick, n_steps), n_steps, plant, sea, case, state, rec, cols, scratch)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
-def run_ticks_parallel(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
-                       patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
-    """:func:`run_case_ticks` for every case, spread over the cores."""
+def run_ticks(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
+              patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
+    """:func:`run_case_ticks` for every case, spread over the cores. A batch of one takes this
+    kernel too: its compiled loop ran a case about 20 % faster than the same loop without
+    ``parallel`` (6.4 against 7.9 ms for 60 s of periscope depth; numba's parallel lowering
+    compiles the loop body on its own), and the thread launch, once per NOISE_BLOCK ticks, costs
+    microseconds."""
     for b in numba.prange(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)

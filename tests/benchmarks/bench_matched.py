@@ -28,8 +28,10 @@ stay below the stall angle, checked; no ballast events; no rpm orders: u_c is he
 2. Throughput against throughput: the same set of cases (sea states 3-6, two sea headings,
    seeds), ours as one batch on the cores, python-control case by case in a process pool on the
    same cores at the matched tolerance; each case's errors against its own reference are
-   printed, so the match is checked on every case. Design and compilation are excluded from
-   both timings (done before, and each pool worker is warmed up first).
+   printed, so the match is checked on every case. Both timings start from a case's set-up
+   (its seaway realised, the wave tables, the system built) and end with its trajectory (ours
+   with its metrics as well); design and compilation are excluded from both (done before, and
+   each pool worker is warmed up first).
 """
 
 from __future__ import annotations
@@ -317,18 +319,22 @@ _WORKER: dict = {}
 
 
 def _worker_init(ready) -> None:
-    """A pool worker: the model and each case's designs and loop, built before any timing; then
-    wait at the barrier ``ready`` until every worker is ready."""
+    """A pool worker: the model and each case's designs, made before any timing (design is
+    excluded on both sides); then wait at the barrier ``ready`` until every worker is ready."""
     model = sc.build_model(sc.load_boat("generic"))
     cases = campaign_cases()
-    _WORKER["loops"] = [PythonControlLoop(model, s, design_for(model, s)) for s in cases]
-    warm = PythonControlLoop(model, cases[0].replace(duration=1.0), design_for(model, cases[0]))
+    _WORKER["model"], _WORKER["cases"] = model, cases
+    _WORKER["designs"] = [design_for(model, s) for s in cases]
+    warm = PythonControlLoop(model, cases[0].replace(duration=1.0), _WORKER["designs"][0])
     warm.run(1e-3, 1e-5)          # compiled kernels loaded, python-control imported and warm
     ready.wait(timeout=300)
 
 
 def _worker_run(i: int, rtol: float, atol: float):
-    r = _WORKER["loops"][i].run(rtol, atol)
+    """Case i from its set-up on, as ours is timed from its own (the seaway's realisation and
+    its tables, the system), to its trajectory."""
+    loop = PythonControlLoop(_WORKER["model"], _WORKER["cases"][i], _WORKER["designs"][i])
+    r = loop.run(rtol, atol)
     return os.getpid(), r["x"][:, [Z, PSI]]
 
 
@@ -345,7 +351,8 @@ def throughput(model, rtol: float) -> dict:
     print(f"   ours: one batch through simulate_cases (stacked designs, the metrics' signals) on {WORKERS} cores")
     print(f"   python-control: the loop of 1, case by case, in a ProcessPoolExecutor({WORKERS}) at rtol {rtol:g} "
           f"atol {atol:g}")
-    print("   design and compilation excluded from both timings (designed before; each pool worker warmed up first)")
+    print("   both timed from each case's set-up (seaway, wave tables, system) to its trajectory, ours with its metrics;")
+    print("   design and compilation excluded from both (designed before; each pool worker warmed up first)")
     ctl = design_batch(model, cases)
 
     def ours():

@@ -158,8 +158,8 @@ def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, mon
     """The compiled kernels release the GIL: a Dask worker's event loop (heartbeats, handing
     over finished chunks) or a live view keeps running while a batch computes. With the GIL
     held, the other thread could not run at all inside a kernel call (without nogil this test
-    saw 3 beats in 0.23 s of kernel). Batches below PARALLEL_BATCH, as here, take the serial
-    kernel; numba's parallel launch releases the GIL of its own accord."""
+    saw 3 beats in 0.23 s of kernel, and the test is kept for the kernel's ``nogil`` flag; numba's
+    parallel launch also releases the GIL of its own accord)."""
     import threading
     import time
 
@@ -177,14 +177,13 @@ def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, mon
 
     run()                                                    # compiled and warm
     spans = []
-    for name in ("run_ticks_serial", "run_ticks_parallel"):
-        kernel = getattr(step, name)
+    kernel = step.run_ticks
 
-        def timed(*args, kernel=kernel):
-            t0 = time.perf_counter()
-            kernel(*args)
-            spans.append((t0, time.perf_counter()))
-        monkeypatch.setattr(step, name, timed)
+    def timed(*args):
+        t0 = time.perf_counter()
+        kernel(*args)
+        spans.append((t0, time.perf_counter()))
+    monkeypatch.setattr(step, "run_ticks", timed)
     worker = threading.Thread(target=run)
     beats = []
     worker.start()
