@@ -86,7 +86,8 @@ class RK4:
     """Classic fourth-order Runge-Kutta steps of a model over a batch.
 
     The four stages run in one compiled call of the model's ``rk4_step`` (the same kernel as
-    its right-hand side), so a step allocates nothing in Python.
+    its right-hand side), with scratch for the stages kept here: a step allocates nothing but
+    its result (none when ``out`` is given).
 
     Parameters
     ----------
@@ -98,6 +99,7 @@ class RK4:
     def __init__(self, model, batch_shape: tuple = ()):
         self.model = model
         self.batch_shape = tuple(batch_shape)
+        self._stages = np.empty((5, math.prod(self.batch_shape), N_STATES))
 
     def step(self, t: float, x: np.ndarray, u: np.ndarray, dt: float,
              forcing: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
@@ -106,7 +108,7 @@ class RK4:
         Returns the new state (written into ``out`` if given). ``x`` is not modified.
         """
         out = np.empty(self.batch_shape + (N_STATES,)) if out is None else out
-        return self.model.rk4_step(x, u, forcing, dt, out)
+        return self.model.rk4_step(x, u, forcing, dt, out, self._stages)
 
 
 def simulate_rk4(model, x0, t_end: float, dt: float, inputs: InputSource,

@@ -9,9 +9,9 @@ loaded from the cache (the folder :mod:`subsim_ctrl.kernel_cache` names, or
 compiled path once on a few seconds of the built-in cases, so that the first real run starts
 from the cache:
 
-* a single run (the compiled loop, seaway forcing, every signal recorded) and its run log (the
-  sea-surface patches), into a temporary folder;
-* a batch of ``PARALLEL_BATCH`` cases (the metrics' signals only; the parallel wave loads);
+* a single run (the serial compiled loop, seaway forcing, every signal recorded) and its run
+  log (the sea-surface patches), into a temporary folder;
+* a batch of ``PARALLEL_BATCH`` cases (the parallel loop, the metrics' signals only);
 * a run ticked in Python (a study hook: manoeuvres, a user's own controller), in calm water;
 * the open-loop integrator, the wave loads and point heads called on their own, the
   metrics and the low-pass filter.

@@ -133,10 +133,12 @@ class StandardModel:
         return out.reshape(shape + (N_STATES,))
 
     def rk4_step(self, x: np.ndarray, u: np.ndarray, forcing: np.ndarray | None, dt: float,
-                 out: np.ndarray) -> np.ndarray:
+                 out: np.ndarray, stages: np.ndarray | None = None) -> np.ndarray:
         """One RK4 step of dt [s] with u and forcing held, in one compiled call.
 
         x (..., 12), u and forcing broadcast against it; ``out`` (..., 12) is written.
+        ``stages`` (5, n, 12), n the number of boats, is scratch for the four slopes and the
+        intermediate state (made here if not given: a caller stepping many times keeps one).
         """
         x = np.asarray(x, dtype=float)
         shape = x.shape[:-1]
@@ -146,8 +148,12 @@ class StandardModel:
         ub = _flat(np.asarray(u, dtype=float), shape, n, N_INPUTS)
         fb = _flat(f, shape, n, N_FORCES)
         o = out.reshape(n, N_STATES)
-        rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o,
-                 np.empty((5, n, N_STATES)))
+        if stages is None:
+            stages = np.empty((5, n, N_STATES))
+        elif stages.shape != (5, n, N_STATES) or stages.dtype != np.float64 or not stages.flags.c_contiguous:
+            raise ValueError(f"stages must be a C-contiguous float64 array of shape (5, {n}, {N_STATES}), "
+                             f"got {stages.dtype} {stages.shape}")
+        rk4_step(xb, ub, fb, float(dt), self.coefficients, self.parameters, self._lu, self._piv, o, stages)
         return out
 
     def as_nlsys(self, name: str | None = None, forcing=None):

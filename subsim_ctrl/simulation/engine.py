@@ -40,8 +40,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 os.environ.setdefault("KMP_BLOCKTIME", "0")
 
 NOISE_BLOCK = 200          # controller ticks of sensor noise drawn at a time per case
-#: Batches at least this large spread their cases over the cores on the Python-ticked path (one
-#: thread launch per tick); the compiled path always takes the parallel kernel (``step.run_ticks``).
+#: Batches at least this large spread their cases over the cores.
 PARALLEL_BATCH = 8
 #: Largest record buffer the engine allocates [bytes]; a run or chunk beyond it is refused.
 MAX_RECORD_BYTES = 2 * 1024 ** 3
@@ -315,12 +314,13 @@ def _kernels(controllers: Controllers, n: int):
 def _run_compiled(batch: _Batch, compiled, progress, stream) -> None:
     """Every tick in compiled code, a block of NOISE_BLOCK ticks per call."""
     (est, est_par, est_state), (dep, dep_par, dep_state), (crs, crs_par, crs_state) = compiled
+    run_ticks = kernels.run_ticks_parallel if batch.n >= PARALLEL_BATCH else kernels.run_ticks_serial
     streamed = 0
     for tick0 in range(0, batch.n_ticks, NOISE_BLOCK):
         tick1 = min(tick0 + NOISE_BLOCK, batch.n_ticks)
-        kernels.run_ticks(tick0, tick1, batch.per_tick, batch.n_steps, batch.plant, batch.sea, batch.case,
-                          batch.state, batch.rec, batch.cols, batch.noise(), batch.sensors, batch.patterns,
-                          est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
+        run_ticks(tick0, tick1, batch.per_tick, batch.n_steps, batch.plant, batch.sea, batch.case, batch.state,
+                  batch.rec, batch.cols, batch.noise(), batch.sensors, batch.patterns,
+                  est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
         if progress is not None:
             progress(tick1 / batch.n_ticks)
         if stream is not None:

@@ -396,14 +396,21 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
         advance_case(b, k, min(k + per_tick, n_steps), n_steps, plant, sea, case, state, rec, cols, scratch)
 
 
+@numba.njit(cache=True, nogil=True)
+def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
+                     patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
+    """:func:`run_case_ticks` for every case, one after another (small batches and single runs:
+    no thread pool, so the process stays safe to fork: GNU OpenMP, numba's threading layer
+    here, aborts a forked child that uses it once the parent has)."""
+    for b in range(state[0].shape[0]):
+        run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
+                       patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
+
+
 @numba.njit(parallel=True, cache=True, nogil=True)
-def run_ticks(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
-              patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
-    """:func:`run_case_ticks` for every case, spread over the cores. A batch of one takes this
-    kernel too: its compiled loop ran a case about 20 % faster than the same loop without
-    ``parallel`` (6.4 against 7.9 ms for 60 s of periscope depth; numba's parallel lowering
-    compiles the loop body on its own), and the thread launch, once per NOISE_BLOCK ticks, costs
-    microseconds."""
+def run_ticks_parallel(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
+                       patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
+    """:func:`run_case_ticks` for every case, spread over the cores."""
     for b in numba.prange(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)

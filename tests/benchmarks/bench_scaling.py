@@ -88,7 +88,7 @@ def one(n: int, seaway: bool, repeats: int) -> dict:
     ctl = design_batch(model, cases, cache)
     warm = [c.replace(duration=2.0) for c in cases[:min(n, 8)]]          # the kernel this size uses
     simulate_cases(model, warm, design_batch(model, warm, cache), signals=METRIC_SIGNALS)
-    kernel = _Timer(kernels, "run_ticks")
+    kernel = _Timer(kernels, "run_ticks_serial", "run_ticks_parallel")
     run = _Timer(engine, "run")
     reset = _reset_peak()
     rss0 = _status_mb("VmRSS")

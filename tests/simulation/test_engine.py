@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -158,8 +161,8 @@ def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, mon
     """The compiled kernels release the GIL: a Dask worker's event loop (heartbeats, handing
     over finished chunks) or a live view keeps running while a batch computes. With the GIL
     held, the other thread could not run at all inside a kernel call (without nogil this test
-    saw 3 beats in 0.23 s of kernel, and the test is kept for the kernel's ``nogil`` flag; numba's
-    parallel launch also releases the GIL of its own accord)."""
+    saw 3 beats in 0.23 s of kernel). Batches below PARALLEL_BATCH, as here, take the serial
+    kernel; numba's parallel launch releases the GIL of its own accord."""
     import threading
     import time
 
@@ -177,13 +180,14 @@ def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, mon
 
     run()                                                    # compiled and warm
     spans = []
-    kernel = step.run_ticks
+    for name in ("run_ticks_serial", "run_ticks_parallel"):
+        kernel = getattr(step, name)
 
-    def timed(*args):
-        t0 = time.perf_counter()
-        kernel(*args)
-        spans.append((t0, time.perf_counter()))
-    monkeypatch.setattr(step, "run_ticks", timed)
+        def timed(*args, kernel=kernel):
+            t0 = time.perf_counter()
+            kernel(*args)
+            spans.append((t0, time.perf_counter()))
+        monkeypatch.setattr(step, name, timed)
     worker = threading.Thread(target=run)
     beats = []
     worker.start()
@@ -195,3 +199,35 @@ def test_a_compiled_run_lets_other_python_threads_run(pd_model, pd_scenario, mon
     in_kernels = sum(b - a for a, b in spans)
     assert in_kernels > 0.05
     assert inside >= 0.2 * in_kernels / 0.0011, (inside, in_kernels)
+
+
+_FORK_AFTER_A_RUN = """
+import multiprocessing as mp
+import subsim_ctrl as sc
+from controllers.for_scenario import design_for
+from subsim_ctrl.simulation.scenario import load_scenario
+from subsim_ctrl.simulation.simulator import simulate
+s = load_scenario("periscope-depth").replace(duration=20.0, warmup=5.0)
+m = sc.build_model(sc.load_boat(s.boat))
+c = design_for(m, s)
+simulate(m, s, c)
+
+def child(seed):
+    return simulate(m, s.replace(seed=seed), c).metrics["depth_error_rms_m"]
+
+if __name__ == "__main__":
+    with mp.get_context("fork").Pool(2) as pool:
+        print(pool.map_async(child, [2, 3]).get(timeout=120))
+"""
+
+
+@pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="no fork on this platform")
+def test_a_process_that_ran_a_single_case_can_fork_workers_that_run_cases():
+    """A script that tries one run, then forks a pool (Python's default on Linux) whose workers
+    run cases, must work. Single runs and small batches take the serial kernel for this: a
+    parallel kernel starts numba's GNU OpenMP pool, and GNU OpenMP aborts a forked child that
+    uses it once the parent has ("fork() called from a process already using GNU OpenMP")."""
+    out = subprocess.run([sys.executable, "-c", _FORK_AFTER_A_RUN], capture_output=True, text=True, timeout=240)
+    assert out.returncode == 0, out.stderr[-2000:]
+    values = [float(v) for v in out.stdout.strip().strip("[]").split(",")]
+    assert len(values) == 2 and all(0.0 < v < 5.0 for v in values), out.stdout      # metres, a 20 s run
