@@ -138,7 +138,9 @@ def test_wave_loads_do_not_depend_on_the_vector_width(tmp_path):
 
 def test_wave_loads_compiled_here_equal_the_loads_from_the_cache(tmp_path):
     """The process that compiles a kernel and every later process, which loads it from the cache,
-    get the same bits (a campaign's parent and its workers; the precompile step and the runs).
+    get the same bits (as a campaign's parent and its workers must; the precompile step and the
+    runs). Here for the wave loads' kernels, the part that differed: compiling the engine's tick
+    kernels takes a minute, too long for the suite (they were compared by hand, 21 outputs).
     Before the loads took their work arrays from the caller (they allocated them inside), they
     did not: the compiling process's loads differed in the last bits (up to 9e-10 N) from the
     cached kernel's, and this test failed. Why the old kernel's two builds rounded differently
