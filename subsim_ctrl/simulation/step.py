@@ -35,6 +35,10 @@ The arguments travel in a few tuples, built once per batch by the engine:
   controller-rate signals, status (n,), last (n,), x_bad (n, 12), x_prev (n, 12) the state one
   step earlier (for the midpoint's velocities);
 * ``rec`` (n, n_steps + 1, n_cols) and ``cols`` (n_cols,): which ``SIGNALS`` to keep.
+
+The kernels called from Python borrow their array arguments (:mod:`.borrow`: numba then counts
+no references to them or their views, a third of a calm step) and make one set of work arrays
+per case (:data:`Scratch`), so a step allocates nothing.
 """
 
 from __future__ import annotations
@@ -53,6 +57,7 @@ from ..submodels.actuators import actuator_advance, pattern_orders
 from ..submodels.ballast import ballast_advance, ballast_loads, blown_weight
 from ..submodels.propulsion import rpm_advance
 from ..submodels.stall import stall_loads
+from .borrow import borrowed
 from .controller_steps import NONE, course_step, depth_step, estimator_step
 from .result import SIGNAL_INDEX, SIGNALS
 from .stops import DIVERGED, RUNNING, stop_code
@@ -301,6 +306,8 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch
 @numba.njit(cache=True, nogil=True)
 def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, one after another (small batches: no thread start-up)."""
+    plant, sea, case, state, (rec, cols) = borrowed(plant), borrowed(sea), borrowed(case), borrowed(state), \
+        borrowed((rec, cols))
     scratch = new_scratch(sea)
     for b in range(state[0].shape[0]):
         advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch)
@@ -309,6 +316,8 @@ def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
 @numba.njit(parallel=True, cache=True, nogil=True)
 def advance_parallel(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, spread over the cores."""
+    plant, sea, case, state, (rec, cols) = borrowed(plant), borrowed(sea), borrowed(case), borrowed(state), \
+        borrowed((rec, cols))
     for b in numba.prange(state[0].shape[0]):
         advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, new_scratch(sea))
 
@@ -345,6 +354,8 @@ def sense_case(b, t, plant, sea, case, state, noise, sensors, out, lanes):
 @numba.njit(cache=True, nogil=True)
 def read_sensors(t, plant, sea, case, state, noise, sensors, out):
     """:func:`sense_case` for every case: noise (n, 8), out (n, 8)."""
+    plant, sea, case, state, sensors, (noise, out) = borrowed(plant), borrowed(sea), borrowed(case), \
+        borrowed(state), borrowed(sensors), borrowed((noise, out))
     lanes = np.empty((1, LANES))
     for b in range(out.shape[0]):
         sense_case(b, t, plant, sea, case, state, noise[b], sensors, out[b], lanes)
@@ -402,6 +413,10 @@ def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, r
     """:func:`run_case_ticks` for every case, one after another (small batches and single runs:
     no thread pool, so the process stays safe to fork: GNU OpenMP, numba's threading layer
     here, aborts a forked child that uses it once the parent has)."""
+    plant, sea, case, state, sensors, patterns = (borrowed(plant), borrowed(sea), borrowed(case), borrowed(state),
+                                                  borrowed(sensors), borrowed(patterns))
+    rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state = borrowed(
+        (rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state))
     for b in range(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
@@ -411,6 +426,10 @@ def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, r
 def run_ticks_parallel(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
     """:func:`run_case_ticks` for every case, spread over the cores."""
+    plant, sea, case, state, sensors, patterns = (borrowed(plant), borrowed(sea), borrowed(case), borrowed(state),
+                                                  borrowed(sensors), borrowed(patterns))
+    rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state = borrowed(
+        (rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state))
     for b in numba.prange(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
