@@ -439,7 +439,10 @@ class StackedSeaways:
         or (n,): one per boat); ``index`` overrides the boats' seaways (indices into the distinct
         ones); ``serial`` keeps a large batch on one core (no thread start-up)."""
         st = self.strips
-        index = self.index if index is None else index
+        index = self.index if index is None else np.asarray(index, dtype=np.int64)
+        if len(index) != len(x) or (len(index) and not 0 <= index.min() <= index.max() < len(self.amp)):
+            raise ValueError(f"one seaway index per boat, each below {len(self.amp)}: got {len(index)} indices "
+                             f"for {len(x)} boats (pass index= when the states are not the batch's own)")
         # a fresh writable copy: one argument type for the kernels whatever t was (a read-only
         # view would be another signature, compiled again)
         times = np.array(np.broadcast_to(np.asarray(t, dtype=float), (len(x),)))

@@ -298,3 +298,15 @@ def test_loads_equal_a_station_by_station_numpy_evaluation(generic, case):
     assert scale1 > 0 and scale2 > 0
     np.testing.assert_allclose(f1, r1, rtol=0, atol=1e-9 * scale1)
     np.testing.assert_allclose(f2, r2, rtol=0, atol=1e-9 * scale2)
+
+
+def test_loads_of_more_boats_than_seaways_need_an_index_per_boat(generic):
+    tables = StackedSeaways([Seaway.from_sea_state(4, seed=2)], generic)
+    x = np.tile(still(16.0), (3, 1))
+    out = np.empty((3, 6)), np.empty((3, 6))
+    with pytest.raises(ValueError, match="one seaway index per boat"):
+        tables.loads(0.0, x, *out)
+    with pytest.raises(ValueError, match="one seaway index per boat"):
+        tables.loads(0.0, x, *out, index=np.array([0, 1, 0]))
+    tables.loads(0.0, x, *out, index=np.zeros(3, dtype=np.int64))
+    assert np.isfinite(out[0]).all() and np.abs(out[0]).max() > 0
