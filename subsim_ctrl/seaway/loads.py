@@ -439,6 +439,10 @@ class StackedSeaways:
         or (n,): one per boat); ``index`` overrides the boats' seaways (indices into the distinct
         ones); ``serial`` keeps a large batch on one core (no thread start-up)."""
         st = self.strips
+        n = len(x)
+        if x.shape != (n, N_STATES) or out1.shape != (n, N_FORCES) or out2.shape != (n, N_FORCES):
+            raise ValueError(f"states (n, {N_STATES}) and outputs (n, {N_FORCES}) for the same n boats: got x "
+                             f"{x.shape}, out1 {out1.shape}, out2 {out2.shape}")
         index = self.index if index is None else np.asarray(index, dtype=np.int64)
         if len(index) != len(x) or (len(index) and not 0 <= index.min() <= index.max() < len(self.amp)):
             raise ValueError(f"one seaway index per boat, each below {len(self.amp)}: got {len(index)} indices "

@@ -4,7 +4,7 @@ numba counts references to every array it handles: each view (``state[0][b]``, `
 and each array handed to a compiled callee takes and drops a reference on the array's memory
 owner, an atomic add and an out-of-line call. The plant step makes dozens of such views and
 calls per step; with the counting, a single case's tick loop ran 7.9 ms per 60 s of periscope
-depth (2.9 ms in calm water), without it 6.1 ms (1.5 ms): the counting was a third of a calm
+depth (2.9 ms in calm water), without it 6.0 ms (1.5 ms): the counting was a third of a calm
 step. numba's own parallel loops already run their bodies on arrays without an owner.
 
 :func:`borrowed` returns a tuple's arrays without their owner (the meminfo and the parent
@@ -23,9 +23,13 @@ from numba.extending import intrinsic
 
 @intrinsic
 def borrowed(typingctx, tup):
-    """``tup`` (a tuple) with its top-level arrays borrowed (no owner, so no reference counting);
-    other members unchanged. Use only on arrays the caller keeps alive: a kernel's arguments."""
-    if not isinstance(tup, types.BaseTuple):
+    """``tup`` (a tuple of arrays, numbers and booleans) with its arrays borrowed (no owner, so no
+    reference counting); the numbers and booleans unchanged. Use only on arrays the caller keeps
+    alive: a kernel's arguments. Any other member (a nested tuple, a list, a string) is a typing
+    error: it would be handed back without the reference numba expects an intrinsic's result to
+    hold, and released once too often."""
+    if not (isinstance(tup, types.BaseTuple)
+            and all(isinstance(m, (types.Array, types.Number, types.Boolean)) for m in tup.types)):
         return None
     sig = tup(tup)
 

@@ -36,9 +36,10 @@ The arguments travel in a few tuples, built once per batch by the engine:
   step earlier (for the midpoint's velocities);
 * ``rec`` (n, n_steps + 1, n_cols) and ``cols`` (n_cols,): which ``SIGNALS`` to keep.
 
-The kernels called from Python borrow their array arguments (:mod:`.borrow`: numba then counts
-no references to them or their views, a third of a calm step) and make one set of work arrays
-per case (:data:`Scratch`), so a step allocates nothing.
+The kernels that advance the plant (``advance_serial``, ``advance_parallel``, ``read_sensors``,
+``run_ticks_serial``, ``run_ticks_parallel``) borrow their array arguments (:mod:`.borrow`: numba
+then counts no references to them or their views, a third of a calm step) and make one set of
+work arrays per case (:data:`Scratch`), so a step allocates nothing.
 """
 
 from __future__ import annotations

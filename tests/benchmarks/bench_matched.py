@@ -30,7 +30,7 @@ stay below the stall angle, checked; no ballast events; no rpm orders: u_c is he
    same cores at the matched tolerance; each case's errors against its own reference are
    printed, so the match is checked on every case. Each side is timed over a stretch of the
    same order (python-control's turn takes over a second; ours runs the batch back to back for
-   at least SUSTAINED seconds and takes the wall per batch): sustained throughput on both sides.
+   about SUSTAINED seconds and takes the wall per batch): sustained throughput on both sides.
    A single 30 ms burst of ours depended on what came before it on this machine (33-49 ms after
    python-control's turn, 48-55 ms after half a second idle, where back-to-back batches take
    about 34 ms). Both timings start from a case's set-up
@@ -75,7 +75,8 @@ CASES_DURATION = 60.0
 #: The throughput set: (sea state, sea heading [deg], seed).
 CASES = tuple((3 + i % 4, 180.0 if i < 4 else 135.0, 1 + i) for i in range(8))
 WORKERS = 2
-#: Seconds each timed turn of ours lasts at least in part 2 (the batch repeated).
+#: Seconds each timed turn of ours lasts, about, in part 2 (the batch repeated; python-control's
+#: turn takes over a second).
 SUSTAINED = 1.0
 
 Z, PSI = STATES.index("z"), STATES.index("psi")
@@ -367,9 +368,11 @@ def throughput(model, rtol: float) -> dict:
             return simulate_cases(model, cases, ctl, signals=METRIC_SIGNALS)
 
     ours()                                        # compile / load and warm
-    t0 = time.perf_counter()
-    ours()
-    once = time.perf_counter() - t0
+    once = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        ours()
+        once = min(once, time.perf_counter() - t0)
     # ours is timed over a stretch as long as python-control's turn, the batch run back to back
     # (its wall per batch taken): a single 30 ms burst depended on what came before it
     laps = max(1, math.ceil(SUSTAINED / once))
@@ -404,9 +407,9 @@ def throughput(model, rtol: float) -> dict:
     print(f"\n   {'tool':<15} {'setting':<30} {'wall [s]':>9} {'boat-s per wall s':>18}")
     print(f"   {'ours':<15} {f'one batch of {n}, dt {s0.dt:g} s':<30} {w_ours:9.3f} {boat_s / w_ours:18,.0f}")
     print(f"   {'python-control':<15} {f'pool of {WORKERS}, rtol {rtol:g}':<30} {w_pc:9.3f} {boat_s / w_pc:18,.0f}")
-    print(f"   (best of {REPEATS}, taking turns; each turn of ours runs the batch {laps} times back to back, at least "
-          f"{SUSTAINED:g} s as python-control's")
-    print(f"   turn lasts, and takes the wall per batch; python-control's cases ran on {len(used)} worker processes)")
+    print(f"   (best of {REPEATS}, taking turns; each turn of ours runs the batch {laps} times back to back, "
+          f"{w_laps:.2f} s in the best turn,")
+    print(f"   and takes the wall per batch; python-control's cases ran on {len(used)} worker processes)")
     print(f"   throughput ratio, ours / python-control: {w_pc / w_ours:.1f} x  (goal >= 50 x)")
     return {"rtol": rtol, "ours": boat_s / w_ours, "pc": boat_s / w_pc, "ratio": w_pc / w_ours,
             "matched": bool(worst[1] <= worst[0])}

@@ -300,7 +300,7 @@ def test_loads_equal_a_station_by_station_numpy_evaluation(generic, case):
     np.testing.assert_allclose(f2, r2, rtol=0, atol=1e-9 * scale2)
 
 
-def test_loads_of_more_boats_than_seaways_need_an_index_per_boat(generic):
+def test_loads_need_an_index_and_an_output_row_per_boat(generic):
     tables = StackedSeaways([Seaway.from_sea_state(4, seed=2)], generic)
     x = np.tile(still(16.0), (3, 1))
     out = np.empty((3, 6)), np.empty((3, 6))
@@ -308,5 +308,7 @@ def test_loads_of_more_boats_than_seaways_need_an_index_per_boat(generic):
         tables.loads(0.0, x, *out)
     with pytest.raises(ValueError, match="one seaway index per boat"):
         tables.loads(0.0, x, *out, index=np.array([0, 1, 0]))
+    with pytest.raises(ValueError, match="for the same n boats"):
+        tables.loads(0.0, x, np.empty((2, 6)), np.empty((3, 6)), index=np.zeros(3, dtype=np.int64))
     tables.loads(0.0, x, *out, index=np.zeros(3, dtype=np.int64))
     assert np.isfinite(out[0]).all() and np.abs(out[0]).max() > 0

@@ -47,10 +47,15 @@ def test_borrowing_leaves_the_owners_reference_counts_alone():
     assert (sys.getrefcount(a), sys.getrefcount(b)) == before
 
 
-def test_only_tuples_can_be_borrowed():
-    @numba.njit
-    def bad(a):
-        return borrowed(a)
+@numba.njit
+def _borrow(value):
+    return borrowed(value)
 
+
+@pytest.mark.parametrize("value", [np.zeros(3), (np.zeros(3), (np.zeros(2),)), (np.zeros(3), "text")],
+                         ids=["an array", "a nested tuple", "a string member"])
+def test_only_tuples_of_arrays_and_numbers_can_be_borrowed(value):
+    """A nested tuple's arrays or a string would come back without the reference numba expects
+    an intrinsic's result to hold: refused at typing."""
     with pytest.raises(numba.core.errors.TypingError):
-        bad(np.zeros(3))
+        _borrow(value)
