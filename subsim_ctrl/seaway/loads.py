@@ -145,12 +145,16 @@ _SIN_ROWS_ROTATE = lane_dots_rotating((5, 6, 7, 8), LANES)
 _APPENDAGE_ROWS = lane_dots_scaled((0, 1), (5,), LANES)
 
 
+#: Doubles at the head of :func:`_boat_loads`' work array: the nine sums and the two load vectors.
+_WORK_HEAD = 9 + 6 + 6
+
+
 @numba.njit(inline="always", cache=True)
 def loads_work_size(m_pad: int, n_app: int) -> int:
     """Doubles of the work array :func:`_boat_loads` needs for m_pad (padded) components and
     n_app appendages: the nine sums, the two load vectors, the appendages' wave velocities, and
     the four phasor rows on cache lines."""
-    return 21 + 3 * n_app + ALIGN // 8 + 4 * m_pad
+    return _WORK_HEAD + 3 * n_app + ALIGN // 8 + 4 * m_pad
 
 
 @numba.njit(cache=True, fastmath=_FASTMATH)
@@ -202,13 +206,13 @@ def _boat_loads(t, xb, omega, k, cosd, sind, phase, table, xi0, dxi, S, m_a, dm_
         raise ValueError("_boat_loads: the work array is shorter than loads_work_size")
     # phasor e^{-k d + i theta} at the first station (pr, pi) and its ratio between stations
     # (sr, si); the padding lanes are zero and add exactly nothing
+    base = _WORK_HEAD + 3 * n_app
     sums = work[0:9]
     F1 = work[9:15]
-    F2 = work[15:21]
-    app_v = work[21:21 + 3 * n_app].reshape((n_app, 3))   # earth vx vy w_up at each appendage
-    for c in range(21 + 3 * n_app):
+    F2 = work[15:_WORK_HEAD]
+    app_v = work[_WORK_HEAD:base].reshape((n_app, 3))   # earth vx vy w_up at each appendage
+    for c in range(base):
         work[c] = 0.0
-    base = 21 + 3 * n_app
     start = base + (-(work.ctypes.data + 8 * base) % ALIGN) // 8     # rows on cache lines, as aligned_zeros
     phasors = work[start:start + 4 * m_pad].reshape((4, m_pad))
     pr, pi, sr, si = phasors[0], phasors[1], phasors[2], phasors[3]
@@ -444,9 +448,9 @@ class StackedSeaways:
             raise ValueError(f"states (n, {N_STATES}) and outputs (n, {N_FORCES}) for the same n boats: got x "
                              f"{x.shape}, out1 {out1.shape}, out2 {out2.shape}")
         index = self.index if index is None else np.asarray(index, dtype=np.int64)
-        if len(index) != len(x) or (len(index) and not 0 <= index.min() <= index.max() < len(self.amp)):
+        if len(index) != n or (n and not 0 <= index.min() <= index.max() < len(self.amp)):
             raise ValueError(f"one seaway index per boat, each below {len(self.amp)}: got {len(index)} indices "
-                             f"for {len(x)} boats (pass index= when the states are not the batch's own)")
+                             f"for {n} boats (pass index= when the states are not the batch's own)")
         # a fresh writable copy: one argument type for the kernels whatever t was (a read-only
         # view would be another signature, compiled again)
         times = np.array(np.broadcast_to(np.asarray(t, dtype=float), (len(x),)))

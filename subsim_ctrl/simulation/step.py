@@ -37,9 +37,9 @@ The arguments travel in a few tuples, built once per batch by the engine:
 * ``rec`` (n, n_steps + 1, n_cols) and ``cols`` (n_cols,): which ``SIGNALS`` to keep.
 
 The kernels that advance the plant (``advance_serial``, ``advance_parallel``, ``read_sensors``,
-``run_ticks_serial``, ``run_ticks_parallel``) borrow their array arguments (:mod:`.borrow`: numba
-then counts no references to them or their views, a third of a calm step) and make one set of
-work arrays per case (:data:`Scratch`), so a step allocates nothing.
+and ``run_case_ticks`` under both tick kernels) borrow their array arguments (:mod:`.borrow`:
+numba then counts no references to them or their views, a third of a calm step) and make one set
+of work arrays per case (:data:`Scratch`), so a step allocates nothing.
 """
 
 from __future__ import annotations
@@ -304,11 +304,17 @@ def advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch
         record_row(b, n_steps, plant, sea, case, state, rec, cols, scratch)
 
 
+@numba.njit(inline="always")
+def _borrowed_plant(plant, sea, case, state, rec, cols):
+    """The plant step's arguments, borrowed (:mod:`.borrow`): the caller holds them for the call."""
+    rec, cols = borrowed((rec, cols))
+    return borrowed(plant), borrowed(sea), borrowed(case), borrowed(state), rec, cols
+
+
 @numba.njit(cache=True, nogil=True)
 def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, one after another (small batches: no thread start-up)."""
-    plant, sea, case, state, (rec, cols) = borrowed(plant), borrowed(sea), borrowed(case), borrowed(state), \
-        borrowed((rec, cols))
+    plant, sea, case, state, rec, cols = _borrowed_plant(plant, sea, case, state, rec, cols)
     scratch = new_scratch(sea)
     for b in range(state[0].shape[0]):
         advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, scratch)
@@ -317,8 +323,7 @@ def advance_serial(k0, k1, n_steps, plant, sea, case, state, rec, cols):
 @numba.njit(parallel=True, cache=True, nogil=True)
 def advance_parallel(k0, k1, n_steps, plant, sea, case, state, rec, cols):
     """Every case, spread over the cores."""
-    plant, sea, case, state, (rec, cols) = borrowed(plant), borrowed(sea), borrowed(case), borrowed(state), \
-        borrowed((rec, cols))
+    plant, sea, case, state, rec, cols = _borrowed_plant(plant, sea, case, state, rec, cols)
     for b in numba.prange(state[0].shape[0]):
         advance_case(b, k0, k1, n_steps, plant, sea, case, state, rec, cols, new_scratch(sea))
 
@@ -371,8 +376,13 @@ def run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, 
     run-time state), the order patterns, then the plant to the next tick (:func:`advance_case`).
 
     ``noise`` (ticks, n, 8) holds the block of sensor noise that starts at tick0; ``patterns`` =
-    (table (n, k, 6), counts (n,), surface limits (3,)).
+    (table (n, k, 6), counts (n,), surface limits (3,)). The arguments are borrowed here, for both
+    tick kernels (the caller holds them for the call).
     """
+    plant, sea, case, state, rec, cols = _borrowed_plant(plant, sea, case, state, rec, cols)
+    sensors, patterns = borrowed(sensors), borrowed(patterns)
+    noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state = borrowed(
+        (noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state))
     status = state[11]
     dt = plant[4]
     scratch = new_scratch(sea)
@@ -414,10 +424,6 @@ def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, r
     """:func:`run_case_ticks` for every case, one after another (small batches and single runs:
     no thread pool, so the process stays safe to fork: GNU OpenMP, numba's threading layer
     here, aborts a forked child that uses it once the parent has)."""
-    plant, sea, case, state, sensors, patterns = (borrowed(plant), borrowed(sea), borrowed(case), borrowed(state),
-                                                  borrowed(sensors), borrowed(patterns))
-    rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state = borrowed(
-        (rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state))
     for b in range(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)
@@ -427,10 +433,6 @@ def run_ticks_serial(tick0, tick1, per_tick, n_steps, plant, sea, case, state, r
 def run_ticks_parallel(tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state):
     """:func:`run_case_ticks` for every case, spread over the cores."""
-    plant, sea, case, state, sensors, patterns = (borrowed(plant), borrowed(sea), borrowed(case), borrowed(state),
-                                                  borrowed(sensors), borrowed(patterns))
-    rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state = borrowed(
-        (rec, cols, noise, est_par, est_state, dep_par, dep_state, crs_par, crs_state))
     for b in numba.prange(state[0].shape[0]):
         run_case_ticks(b, tick0, tick1, per_tick, n_steps, plant, sea, case, state, rec, cols, noise, sensors,
                        patterns, est, est_par, est_state, dep, dep_par, dep_state, crs, crs_par, crs_state)

@@ -373,8 +373,9 @@ def throughput(model, rtol: float) -> dict:
         t0 = time.perf_counter()
         ours()
         once = min(once, time.perf_counter() - t0)
-    # ours is timed over a stretch as long as python-control's turn, the batch run back to back
-    # (its wall per batch taken): a single 30 ms burst depended on what came before it
+    # ours is timed over about SUSTAINED seconds, the batch run back to back (its wall per batch
+    # taken), as python-control's turn lasts over a second: a single 30 ms burst depended on what
+    # came before it
     laps = max(1, math.ceil(SUSTAINED / once))
 
     def ours_sustained():
