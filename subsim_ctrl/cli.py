@@ -316,22 +316,29 @@ def safe_name(name: str) -> str:
 
 
 def _cmd_run(args) -> int:
+    from .log_writer import LogWriter
+
+    # made first: its child imports rerun on the other core while this process works
+    with LogWriter(background=not args.view) as logs:
+        return _run(args, logs)
+
+
+def _run(args, logs) -> int:
+    """``subsim run``: the run, its log written by ``logs`` (a LogWriter), its summary."""
     from controllers.for_scenario import design_for
 
-    from .recording import check_writable, write_run
     from .simulation.metrics import metrics_table
     from .simulation.simulator import seaway_for, simulate
 
     from .errors import SimulationError
+    from .outputs import check_output
     from .validation import check_scenario_for_boat
 
     scenario, names = _scenario_from_args(args)
     model = build_model(load_boat(scenario.boat))
     check_scenario_for_boat(scenario, model.boat, key=names)
     # the outputs after the inputs (a misspelt boat leaves no folder behind), before the run
-    out = check_writable(args.out or f"runs/{safe_name(scenario.name)}.rrd", force=args.force)
-    from .outputs import check_output
-
+    out = check_output(args.out or f"runs/{safe_name(scenario.name)}.rrd", ".rrd", force=args.force)
     summary = check_output(out.with_suffix(".txt"), force=args.force)
     controllers = design_for(model, scenario)
     seaway = seaway_for(scenario)
@@ -354,9 +361,9 @@ def _cmd_run(args) -> int:
             result = simulate(model, scenario, controllers, progress=_Progress(scenario.name, args.quiet))
         except SimulationError as exc:                   # keep what was computed, then fail
             if exc.partial is not None:
-                exc.args = (f"{exc}\n  - the run up to then is in {write_run(exc.partial, out, seaway)}",)
+                exc.args = (f"{exc}\n  - the run up to then is in {logs.write(exc.partial, out, seaway)}",)
             raise
-        path = write_run(result, out, seaway)
+        path = logs.write(result, out, seaway)
     from .review import applicable, surface_note
 
     md = result.metadata

@@ -6,8 +6,9 @@ the controller steps...) and numba compiles them into it, so an edit to a callee
 leave callers' cached machine code running the old callee: numba documents this ("cache
 invalidation fails to recognize changes in functions defined in a different file"). Keying the
 cache folder by a hash of every source file that uses numba makes any edit to a kernel start a
-fresh, consistent cache (about 30 s of compiling on the next run, or ``python -m
-subsim_ctrl.precompile``).
+fresh, consistent cache (about 70 s of compiling on the next run, or ``python -m
+subsim_ctrl.precompile``). The hash also covers the modules whose values the kernels read
+(:func:`source_digest`).
 
 Imported by ``subsim_ctrl`` and ``controllers`` before any kernel is defined. A user's own
 ``NUMBA_CACHE_DIR`` is respected (then keeping it consistent is the user's choice).
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -32,20 +34,76 @@ _PACKAGES = ("subsim_ctrl", "controllers")
 KEEP_OLD = 3
 
 
+#: A line that imports numba (the file defines kernels, overloads or intrinsics).
+_USES_NUMBA = re.compile(rb"^[ \t]*(?:import|from)[ \t]+numba\b", re.M)
+#: ``from .a.b import x, y`` (relative or absolute; names possibly in parentheses over lines).
+#: Not anchored to a line's start, which makes the search fast; a match in a docstring only
+#: hashes one file more.
+_FROM = re.compile(rb"from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)")
+#: ``import subsim_ctrl.a`` (the same).
+_IMPORT = re.compile(rb"import[ \t]+((?:" + "|".join(_PACKAGES).encode() + rb")\b[\w.]*)")
+
+
+def _module_file(folder: Path, dotted: str, files) -> Path | None:
+    """The file of module ``dotted`` (a.b) under ``folder``, a/b.py or a/b/__init__.py, if it is
+    one of ``files``."""
+    base = folder.joinpath(*dotted.split(".")) if dotted else folder
+    for path in ((base.with_suffix(".py"),) if dotted else ()) + (base / "__init__.py",):
+        if path in files:
+            return path
+    return None
+
+
+def _imported_files(path: Path, text: bytes, top: Path, files) -> set[Path]:
+    """Which of ``files`` (this tree's modules) ``path`` imports (``top``: the folder holding
+    the packages): a module and, for ``from m import n``, a submodule ``m.n`` if there is one."""
+    found = set()
+    for dots, module, names in _FROM.findall(text):
+        module = module.decode()
+        if dots:
+            folder = path.parent
+            for _ in range(len(dots) - 1):
+                folder = folder.parent
+        elif module.split(".")[0] in _PACKAGES:
+            folder = top
+        else:
+            continue
+        found.add(_module_file(folder, module, files))
+        for name in re.findall(rb"\w+", names):          # extra words (as, comments) find no file
+            found.add(_module_file(folder, f"{module}.{name.decode()}" if module else name.decode(), files))
+    for module in _IMPORT.findall(text):
+        found.add(_module_file(top, module.decode(), files))
+    found.discard(None)
+    return found
+
+
 def source_digest(roots: list[Path]) -> str:
-    """A short hash of every .py file under ``roots`` that uses numba (paths and contents), in
-    path order: the files that define kernels; an edit elsewhere keeps the cache."""
-    h = hashlib.sha256()
+    """A short hash of the sources the compiled kernels are made of (paths and contents, in
+    path order): every .py file under ``roots`` that imports numba, and every module of these
+    packages that those import, directly or through one another, for numba compiles the
+    globals a kernel reads (the state layout, the signal indices, the stop codes) into it as
+    constants. An edit anywhere else keeps the cache. ``roots`` are package folders side by
+    side."""
+    texts = {}
     for root in roots:
-        paths = []
-        for folder, subfolders, files in os.walk(root):
+        for folder, subfolders, names in os.walk(root):
             subfolders[:] = [d for d in subfolders if d != "__pycache__"]
-            paths += [Path(folder) / f for f in files if f.endswith(".py")]
-        for path in sorted(paths):
-            text = path.read_bytes()
-            if b"numba" in text:
-                h.update(str(path.relative_to(root.parent)).encode())
-                h.update(text)
+            for name in names:
+                if name.endswith(".py"):
+                    path = Path(folder, name)
+                    texts[path] = path.read_bytes()
+    top = Path(roots[0]).parent if roots else Path()
+    todo = [p for p, text in texts.items() if b"numba" in text and _USES_NUMBA.search(text)]
+    used = set(todo)
+    while todo:
+        path = todo.pop()
+        for dep in _imported_files(path, texts[path], top, texts) - used:
+            used.add(dep)
+            todo.append(dep)
+    h = hashlib.sha256()
+    for path in sorted(used):
+        h.update(str(path.relative_to(top)).encode())
+        h.update(texts[path])
     return h.hexdigest()[:16]
 
 

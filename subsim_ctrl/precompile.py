@@ -83,7 +83,7 @@ def byte_compile() -> bool:
 def main() -> int:
     if not byte_compile():
         print("some modules failed to byte-compile (see above); continuing", file=sys.stderr)
-    print("compiling the simulation kernels into numba's cache (once, about 30 s)...", flush=True)
+    print("compiling the simulation kernels into numba's cache (once, about a minute)...", flush=True)
     wall = precompile()
     print(f"compiled and cached in {wall:.0f} s")
     return 0

@@ -19,10 +19,12 @@ This is the only module that imports rerun. A log holds, on the ``sim_time`` tim
 
 The default layout (:func:`layout_blueprint`) depends on the kind of run
 (:func:`subsim_ctrl.review.run_kind`). Every time-series view shows the whole run, the time
-cursor starts at the end (nothing plays by itself), and the 3-D view follows the boat.
+cursor waits at the start (nothing plays by itself), and the 3-D view follows the boat.
 
-Data go in through the columnar ``send_columns`` path. :class:`LiveLog` writes the same log
-chunk by chunk while it streams to a viewer.
+Data go in through the columnar ``send_columns`` path. What a log shows beyond the signals
+(the report, the sea-surface patches, the kind of run) is computed, without rerun, by
+:mod:`subsim_ctrl.log_content`; :func:`write_content` writes it, and :func:`write_run` does
+both. :class:`LiveLog` writes the same log chunk by chunk while it streams to a viewer.
 """
 
 from __future__ import annotations
@@ -39,14 +41,12 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .errors import WorkbenchError
-from .review import KINDS, kind_metrics, metrics_markdown, run_kind, turning_marks
+from .log_content import SEA_GRID, LogContent, log_content, report_markdown, sea_frame_rows, sea_patches
+from .review import KINDS, run_kind, turning_marks
 from .simulation.result import SIGNALS, RunResult
 
 APPLICATION = "subsim_ctrl"
 TIMELINE = "sim_time"
-SEA_FRAME_PERIOD = 10.0     # s between sea-surface frames
-SEA_PATCH_HALF = 90.0       # m
-SEA_GRID = 13
 SEA_COLOUR = np.array([40, 120, 200, 110], dtype=np.uint8)      # RGBA
 SEA_COLOUR.setflags(write=False)
 KNOT = 1852 / 3600
@@ -316,8 +316,9 @@ class _RunWriter:
                                      f"seed {md.get('seed')}", level=rr.TextLogLevel.DEBUG))
         rec.reset_time()
 
-    def rows(self, t: np.ndarray, data: np.ndarray, events=()) -> None:
-        """A chunk of samples: t (k,) [s], data (k, len(SIGNALS)) SI, events (time, kind, detail)."""
+    def rows(self, t: np.ndarray, data: np.ndarray, events=(), sea: bool = True) -> None:
+        """A chunk of samples: t (k,) [s], data (k, len(SIGNALS)) SI, events (time, kind, detail);
+        ``sea``: with the chunk's sea-surface frames (from the writer's seaway)."""
         t = np.asarray(t, dtype=float)
         data = np.asarray(data, dtype=float)
         if data.ndim != 2 or data.shape != (len(t), len(SIGNALS)):
@@ -335,13 +336,10 @@ class _RunWriter:
         rec.send_columns("world/boat", indexes=times,
                          columns=rr.Transform3D.columns(translation=pos,
                                                         quaternion=_quaternions(col["phi"], col["theta"], col["psi"])))
-        # a sea frame at the first sample of every SEA_FRAME_PERIOD
-        slot = np.floor(t / SEA_FRAME_PERIOD + 1e-9)
-        prev = np.concatenate([[math.floor(self.last_t / SEA_FRAME_PERIOD + 1e-9) if math.isfinite(self.last_t)
-                                else -1], slot[:-1]])
-        frames = np.flatnonzero(slot > prev)
-        if len(frames):
-            self._sea_frames(t[frames], pos[frames])
+        if sea:
+            frames = sea_frame_rows(t, self.last_t)
+            if len(frames):
+                self.sea_frames(t[frames], sea_patches(self.seaway, t[frames], pos[frames]))
         self.last_t = float(t[-1])
         self.events(events)
 
@@ -356,22 +354,22 @@ class _RunWriter:
             self.rec.log("events", rr.TextLog(f"{key[0]:7.1f} s  {key[1]}: {key[2]}", level=level))
         self.rec.reset_time()
 
-    def _sea_frames(self, times: np.ndarray, centres: np.ndarray) -> None:
-        """Sea-surface patches at ``times`` (k,) [s] around ``centres`` (k, 3) [m]: one mesh per
-        time on the simulation timeline, all sent at once (one elevation call, one chunk)."""
-        g = np.linspace(-SEA_PATCH_HALF, SEA_PATCH_HALF, SEA_GRID)
-        gx, gy = np.meshgrid(g, g, indexing="ij")
-        xs, ys = centres[:, :1] + gx.ravel(), centres[:, 1:2] + gy.ravel()          # (k, SEA_GRID^2)
-        calm = self.seaway is None or not self.seaway.n_components
-        eta = np.zeros_like(xs) if calm else self.seaway.elevation(times[:, None], xs, ys)
+    def sea_frames(self, times: np.ndarray, vertices: np.ndarray) -> None:
+        """Sea-surface patches, (k, SEA_GRID**2, 3) ``vertices`` [m] at ``times`` (k,) [s]
+        (:func:`subsim_ctrl.log_content.sea_patches`): one mesh per time on the simulation
+        timeline, all sent at once (one chunk)."""
         k = len(times)
-        columns = [*rr.Mesh3D.columns(vertex_positions=np.stack([xs, ys, -eta], axis=-1).reshape(-1, 3))
+        if not k:
+            return
+        columns = [*rr.Mesh3D.columns(vertex_positions=np.asarray(vertices, dtype=float).reshape(-1, 3))
                    .partition([SEA_GRID ** 2] * k),
                    *rr.Mesh3D.columns(triangle_indices=np.tile(self.tri, (k, 1))).partition([len(self.tri)] * k),
                    *rr.Mesh3D.columns(albedo_factor=np.tile(SEA_COLOUR, (k, 1)))]
         self.rec.send_columns("world/sea", indexes=_times(times), columns=columns)
 
-    def finish(self, result: RunResult, report: str | None = None, kind: str | None = None) -> None:
+    def finish(self, result: RunResult, report: str, kind: str | None = None) -> None:
+        """The whole-run parts; ``report`` is the report's markdown (:func:`report_markdown`),
+        ``kind`` the kind of run (None: from the run)."""
         rec, t = self.rec, result.t
         times = _times(t)
         self.events(_events_of(result))
@@ -397,7 +395,7 @@ class _RunWriter:
             _log_track(rec, result, L)
         elif kind in ("vertical", "emergency"):
             _log_profile(rec, result, L)
-        rec.log("report", rr.TextDocument(report_markdown(result, report), media_type=rr.MediaType.MARKDOWN),
+        rec.log("report", rr.TextDocument(report, media_type=rr.MediaType.MARKDOWN),
                 static=True)
         meta = {"metadata": result.metadata, "signals": list(result.signals), "events": _events_of(result)}
         rec.log("run/parameters", rr.TextDocument(json.dumps(meta, default=_json_default)), static=True)
@@ -522,47 +520,33 @@ def _log_profile(rec, result, L: float) -> None:
     _grid_2d(rec, "profile", s.min(), s.max(), lo, hi + 0.1 * (hi - lo), step_s, step_z, y_of=lambda v: v * ex)
 
 
-
-def report_markdown(result, study_report: str | None = None) -> str:
-    """The log's report: the metrics that belong to the run's kind as a table, the study's own
-    table (manoeuvres), the parameters and the events."""
-    md = result.metadata
-    lines = [f"# {md.get('scenario', 'run')}", "", md.get("description", "") or "", "",
-             metrics_markdown({"value": kind_metrics(result)}), ""]
-    if study_report:
-        lines += ["## study", "", study_report.replace("# ", "### ", 1), ""]
-    lines += ["## parameters", "", "| parameter | value |", "|---|---|"]
-    for key in ("boat", "seed", "duration", "dt", "controller_rate_hz", "speed_kn", "depth", "sea",
-                "depth_autopilot", "course_autopilot", "estimator", "recovery", "stop_reason"):
-        if key in md:
-            v = md[key]
-            lines.append(f"| {key} | {f'{v:.2f}' if isinstance(v, float) else v} |")
-    lines += ["", "## events", ""] + [f"* {e.time:.1f} s: {e.kind} ({e.detail})" for e in result.events]
-    return "\n".join(lines)
-
-
 def write_run(result: RunResult, path: str | Path, seaway=None, layout=None, report: str | None = None) -> Path:
     """Write ``result`` to ``path`` (.rrd) with its kind's default layout (or ``layout``: an
     ``rrb.Blueprint``, a kind name or :func:`manoeuvre_blueprint`'s choice); returns the path.
 
-    ``report`` (markdown), if given, is added to the log's report below the metrics table."""
+    ``seaway`` (the run's) gives the sea-surface frames; ``report`` (markdown), if given, is
+    added to the log's report below the metrics table."""
     path = check_writable(path)
-    kind = _kind_for(layout, result)
+    return write_content(log_content(result, seaway, report), path, layout)
+
+
+def write_content(content: LogContent, path: str | Path, layout=None) -> Path:
+    """Write a run log from its :class:`~subsim_ctrl.log_content.LogContent` (what
+    :func:`write_run` does once it has computed it); ``layout`` as for :func:`write_run`.
+    Returns the path."""
+    path = check_writable(path)
+    result = content.result
+    kind = layout if isinstance(layout, (str, rrb.Blueprint)) else content.kind
     rec = rr.RecordingStream(APPLICATION, recording_id=_run_id(result.metadata))
     rec.save(str(path), default_blueprint=_resolve_layout(kind, result.metadata, result))
-    w = _RunWriter(rec, result.metadata, seaway)
+    w = _RunWriter(rec, result.metadata)
     w.begin()
-    w.rows(result.t, result.data)
-    w.finish(result, report, kind)
+    w.rows(result.t, result.data, sea=False)
+    w.sea_frames(content.sea_times, content.sea_vertices)
+    w.finish(result, content.report, kind if isinstance(kind, str) else content.kind)
     rec.flush()
     rec.disconnect()
     return path
-
-
-def _kind_for(layout, result) -> str | rrb.Blueprint:
-    if isinstance(layout, rrb.Blueprint) or isinstance(layout, str):
-        return layout
-    return run_kind(result.metadata, result)
 
 
 class LiveLog:
@@ -621,7 +605,7 @@ class LiveLog:
     def close(self, result: RunResult, report: str | None = None) -> Path:
         """Finish the log from the run's result (signals, post-run series, markers, report)."""
         if not self.closed:
-            self._w.finish(result, report, self.kind if isinstance(self.kind, str) else None)
+            self._w.finish(result, report_markdown(result, report), self.kind if isinstance(self.kind, str) else None)
             self.rec.flush()
             self.rec.disconnect()
             self.closed = True

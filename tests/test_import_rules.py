@@ -84,3 +84,18 @@ def test_light_commands_import_no_report_packages(argv, tmp_path):
     and filterpy (and what they pull in) stay off its import path, and trim (in every one of
     these) needs no scipy.optimize."""
     assert modules_after(argv, tmp_path) == []
+
+
+def test_the_main_job_leaves_rerun_to_its_log_writer(tmp_path):
+    """``subsim run`` writes its .rrd from a forked child (``subsim_ctrl.log_writer``), so its own
+    process never imports rerun; the log it leaves is complete."""
+    code = ("import json, sys\n"
+            "from subsim_ctrl.cli import main\n"
+            "status = main(['run', 'periscope-depth', '--duration', '20', '--out', 'pd.rrd', '--quiet'])\n"
+            "print(json.dumps([status, 'rerun' in sys.modules, 'pyarrow' in sys.modules]))\n")
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == [0, False, False]
+    from subsim_ctrl.recording import read_run
+
+    assert read_run(tmp_path / "pd.rrd").t[-1] == 20.0

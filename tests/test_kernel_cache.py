@@ -32,6 +32,27 @@ def test_digest_follows_kernel_sources_only_and_ignores_caches(tmp_path):
     assert kernel_cache.source_digest(roots) != before
 
 
+def test_digest_follows_the_modules_kernels_read_their_constants_from(tmp_path):
+    """numba compiles the globals a kernel reads into it: an edit to a module a kernel file
+    imports (directly, or through another such module; relative, absolute or parenthesised)
+    starts a fresh cache; a file that only mentions numba in a comment does not count."""
+    roots = _tree(tmp_path, "import numba\nfrom .layout import (N,\n    M)\nfrom subsim_ctrl import signals as s\n")
+    pkg = roots[0]
+    (pkg / "layout.py").write_text("from .sizes import K\nN = 12\nM = K\n")
+    (pkg / "sizes.py").write_text("K = 3\n")
+    (pkg / "signals.py").write_text("X = 1\n")
+    (pkg / "notes.py").write_text("# numba compiles the kernels\n")
+    before = kernel_cache.source_digest(roots)
+    for name, text in (("layout.py", "from .sizes import K\nN = 13\nM = K\n"), ("sizes.py", "K = 4\n"),
+                       ("signals.py", "X = 2\n")):
+        (pkg / name).write_text(text)
+        after = kernel_cache.source_digest(roots)
+        assert after != before, name
+        before = after
+    (pkg / "notes.py").write_text("# numba compiles the kernels, quickly\n")
+    assert kernel_cache.source_digest(roots) == before
+
+
 def test_numba_caches_in_the_folder_of_these_sources(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["XDG_CACHE_HOME"] = str(tmp_path)

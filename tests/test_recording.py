@@ -308,7 +308,7 @@ def test_parameters_document_is_json(jam, tmp_path):
 def test_sea_frames_are_the_seaway_surface_around_the_boat(model, tmp_path):
     """One sea-surface patch every SEA_FRAME_PERIOD s on the simulation timeline, centred on the
     boat, its vertices at the seaway's elevation there (z down: -eta), one colour per frame."""
-    from subsim_ctrl.recording import SEA_FRAME_PERIOD, SEA_GRID, SEA_PATCH_HALF, write_run
+    from subsim_ctrl.log_content import SEA_FRAME_PERIOD, SEA_GRID, SEA_PATCH_HALF
 
     s = load_scenario("periscope-depth").replace(duration=35.0)
     result = simulate(model, s, design_for(model, s))

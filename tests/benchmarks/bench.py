@@ -90,6 +90,8 @@ def main() -> None:
         print(f"   {label:<64} {figures}")
     print(f"   {'main job whole process / dependency floor':<64} {startup['job'] / startup['floor']:.2f}  "
           f"({startup['job']:.2f} s against {startup['floor']:.2f} s)")
+    print(f"   {'  the same held to one core (the log written in the run process)':<64} "
+          f"{startup['job_1'] / startup['floor_1']:.2f}  ({startup['job_1']:.2f} s against {startup['floor_1']:.2f} s)")
     print(f"   {'first run after install / warm run':<64} {startup['first'] / startup['warm']:.2f}  "
           f"({startup['first']:.2f} s against {startup['warm']:.2f} s; precompile {startup['precompile']:.0f} s; "
           f"no precompile {startup['cold']:.0f} s)")

@@ -6,7 +6,10 @@ Run:  .venv/bin/python tests/benchmarks/bench_startup.py     (part of ``make ben
    ``subsim run periscope-depth`` (imports, trim, design, the 600 s run, metrics, the .rrd
    and the summary) against ``python -c "import numpy, scipy.linalg, numba, rerun"``, the
    least any process of this tool must pay. RUNS of each, taking turns in the same minute;
-   medians. Target (issue 17): main job <= 1.5 x the floor.
+   medians. Target (issue 17): main job <= 1.5 x the floor. The job's .rrd is written by a
+   forked child that imports rerun while the run goes (:mod:`subsim_ctrl.log_writer`): that
+   uses the second core, so both are timed again held to one core, where the job writes its
+   log itself.
 2. **The first run after install against a warm one.** A fresh kernel cache (its own
    ``NUMBA_CACHE_DIR``), filled by ``python -m subsim_ctrl.precompile`` as ``make`` does after
    ``pip install``; then the first ``subsim run`` and a second one. And, for scale, the first
@@ -31,26 +34,30 @@ BIN = Path(sys.executable).parent
 FLOOR = [sys.executable, "-c", "import numpy, scipy.linalg, numba, rerun"]
 
 
-#: The main job's steps in one process, each printing "name seconds" (the cli's order).
+#: The main job's steps in one process, each printing "name seconds" (the cli's order: the
+#: package, then the log writer's fork, then the run's own imports and work).
 PHASES = """
 import sys, time
 t0 = time.perf_counter()
 def lap(name):
     global t0
     t = time.perf_counter(); print(name, t - t0); t0 = t
-import numpy, scipy.linalg, numba, rerun; lap("floor imports")
+import numpy, scipy.linalg, numba; lap("numpy, scipy.linalg, numba")
+import subsim_ctrl.cli; lap("the package and the cli")
+from subsim_ctrl.log_writer import LogWriter
+logs = LogWriter(); lap("the log writer forked (its child imports rerun meanwhile)")
 from subsim_ctrl.cli import build_model, load_boat
 from controllers.for_scenario import design_for
-from subsim_ctrl.recording import write_run
 from subsim_ctrl.simulation.metrics import metrics_table
 from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import seaway_for, simulate
-lap("own imports")
+lap("the run's own imports")
 scenario = load_scenario("periscope-depth")
 model = build_model(load_boat(scenario.boat)); lap("boat and model")
 controllers = design_for(model, scenario); lap("trim and design (numba's start-up at its first call)")
 result = simulate(model, scenario, controllers); lap("the 600 s run and its metrics")
-write_run(result, sys.argv[1], seaway_for(scenario)); lap("the .rrd")
+logs.write(result, sys.argv[1], seaway_for(scenario)); lap("the .rrd (its content here, the file by the child)")
+logs.close()
 """
 
 
@@ -73,20 +80,31 @@ def main_job(out: Path) -> list[str]:
     return [str(BIN / "subsim"), "run", "periscope-depth", "--out", str(out), "--force", "--quiet"]
 
 
-def wall(argv: list[str], env: dict | None = None) -> float:
-    """Wall time [s] of one whole process (output discarded; a failure raises)."""
+def wall(argv: list[str], env: dict | None = None, preexec=None) -> float:
+    """Wall time [s] of one whole process (output discarded; a failure raises); ``preexec`` runs
+    in the child before it starts (e.g. holding it to one core)."""
     t0 = time.perf_counter()
-    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   preexec_fn=preexec)
     return time.perf_counter() - t0
 
 
+def _one_core() -> None:
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
 def against_floor(work: Path) -> dict:
+    """Medians of RUNS whole processes each, taking turns: the main job and the floor on every
+    core, and both again held to one core (where the log writer writes in the run's process:
+    the figure without the overlap)."""
     wall(main_job(work / "pd.rrd"))                        # warm the file cache
-    job, floor = [], []
+    times: dict[str, list[float]] = {"job": [], "floor": [], "job_1": [], "floor_1": []}
     for _ in range(RUNS):
-        job.append(wall(main_job(work / "pd.rrd")))
-        floor.append(wall(FLOOR))
-    return {"job": statistics.median(job), "floor": statistics.median(floor)}
+        times["job"].append(wall(main_job(work / "pd.rrd")))
+        times["floor"].append(wall(FLOOR))
+        times["job_1"].append(wall(main_job(work / "pd1.rrd"), preexec=_one_core))
+        times["floor_1"].append(wall(FLOOR, preexec=_one_core))
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def first_run(work: Path) -> dict:
@@ -109,6 +127,8 @@ def main() -> dict:
     print(f"   {'main job, subsim run periscope-depth (median of ' + str(RUNS) + ')':<62} {floor['job']:6.2f} s")
     print(f"   {'dependency floor, import numpy, scipy.linalg, numba, rerun':<62} {floor['floor']:6.2f} s")
     print(f"   {'ratio, main job / floor':<62} {floor['job'] / floor['floor']:6.2f}    (target <= 1.5)")
+    print(f"   {'held to one core: main job, floor':<62} {floor['job_1']:6.2f} s, {floor['floor_1']:.2f} s")
+    print(f"   {'ratio on one core (no overlap of the log writer)':<62} {floor['job_1'] / floor['floor_1']:6.2f}")
     print(f"   {'precompile into a fresh cache (the install step)':<62} {first['precompile']:6.1f} s")
     print(f"   {'first run after it':<62} {first['first']:6.2f} s")
     print(f"   {'warm run (median of 3)':<62} {first['warm']:6.2f} s")
