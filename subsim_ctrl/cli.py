@@ -1045,11 +1045,11 @@ def console_main() -> None:
         sys.stdout.flush()
     except BrokenPipeError:                 # the reader left: what main gives for a broken pipe
         status = 141
-    except (OSError, ValueError):           # stdout closed: nothing more can be said there
+    except (OSError, ValueError, AttributeError):   # stdout closed (None when started with >&-)
         pass
     try:
         sys.stderr.flush()
-    except (OSError, ValueError):
+    except (OSError, ValueError, AttributeError):
         pass
     os._exit(status)
 

@@ -34,47 +34,71 @@ _PACKAGES = ("subsim_ctrl", "controllers")
 KEEP_OLD = 3
 
 
-#: A line that imports numba (the file defines kernels, overloads or intrinsics).
-_USES_NUMBA = re.compile(rb"^[ \t]*(?:import|from)[ \t]+numba\b", re.M)
-#: ``from .a.b import x, y`` (relative or absolute; names possibly in parentheses over lines).
-#: Not anchored to a line's start, which makes the search fast; a match in a docstring only
-#: hashes one file more.
-_FROM = re.compile(rb"from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)")
-#: ``import subsim_ctrl.a`` (the same).
-_IMPORT = re.compile(rb"import[ \t]+((?:" + "|".join(_PACKAGES).encode() + rb")\b[\w.]*)")
+def _uses_numba(text: bytes) -> bool:
+    """Whether a line of ``text`` imports numba (the file defines kernels, overloads or
+    intrinsics), also as one of several names (``import numpy as np, numba``)."""
+    at = text.find(b"numba")
+    while at >= 0:
+        line = text[text.rfind(b"\n", 0, at) + 1:at].lstrip()
+        end = text[at + 5:at + 6]
+        if (line.startswith((b"import ", b"from ")) and b"#" not in line        # not in a comment
+                and not (end.isalnum() or end == b"_")):
+            return True
+        at = text.find(b"numba", at + 5)
+    return False
 
 
-def _module_file(folder: Path, dotted: str, files) -> Path | None:
-    """The file of module ``dotted`` (a.b) under ``folder``, a/b.py or a/b/__init__.py, if it is
-    one of ``files``."""
-    base = folder.joinpath(*dotted.split(".")) if dotted else folder
-    for path in ((base.with_suffix(".py"),) if dotted else ()) + (base / "__init__.py",):
-        if path in files:
-            return path
-    return None
+#: ``from .a.b import x, y``, relative or absolute, its names possibly in parentheses over
+#: lines or continued with a backslash (up to a ';'). Not anchored to a line's start, which keeps the search
+#: fast: prose in a docstring that reads like an import only hashes a file more, and the
+#: parentheses take names, commas, spaces and comments only, so prose does not run on over
+#: the imports after it.
+_FROM = re.compile(rb"from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+"
+                   rb"(\((?:[\w \t\r\n,]|#[^\n]*)*\)|(?:[^\n\\;]|\\\n)*)")
+#: ``import a, b.c as d`` (an import of several modules, possibly of these packages: read by
+#: :data:`_DOTTED`; a ``from m import`` matches too, and its names, not dotted, are ignored).
+_IMPORT = re.compile(rb"import[ \t]+([\w., \t]*)")
+#: A dotted name of these packages (``subsim_ctrl.a.b``) in an import.
+_DOTTED = re.compile(rb"\b(?:" + "|".join(_PACKAGES).encode() + rb")(?:\.\w+)+")
 
 
-def _imported_files(path: Path, text: bytes, top: Path, files) -> set[Path]:
-    """Which of ``files`` (this tree's modules) ``path`` imports (``top``: the folder holding
-    the packages): a module and, for ``from m import n``, a submodule ``m.n`` if there is one."""
+def _module_name(relative: str) -> str:
+    """'subsim_ctrl/seaway/loads.py' -> 'subsim_ctrl.seaway.loads'; a package's __init__.py ->
+    the package."""
+    parts = relative[:-3].split("/")
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_modules(relative: str, text: bytes, modules) -> set[str]:
+    """The modules (of ``modules``, the names of these packages' modules) whose values file
+    ``relative`` (its path from the packages' folder) can read: for ``from m import n``, ``m.n``
+    if it is a module, else ``m`` (n is m's); for ``import a.b.c``, the deepest of them that is
+    a module. A package's __init__ that an import of its module runs on the way is
+    not one: nothing of it is named."""
+    module = _module_name(relative)
+    package = module if relative.endswith("/__init__.py") else module.rpartition(".")[0]
     found = set()
-    for dots, module, names in _FROM.findall(text):
-        module = module.decode()
+    for dots, name, names in _FROM.findall(text):
+        name = name.decode()
         if dots:
-            folder = path.parent
-            for _ in range(len(dots) - 1):
-                folder = folder.parent
-        elif module.split(".")[0] in _PACKAGES:
-            folder = top
-        else:
+            base = package.split(".")
+            base = ".".join(base[:len(base) - (len(dots) - 1)])
+            name = f"{base}.{name}" if name else base
+        elif name.split(".")[0] not in _PACKAGES:
             continue
-        found.add(_module_file(folder, module, files))
-        for name in re.findall(rb"\w+", names):          # extra words (as, comments) find no file
-            found.add(_module_file(folder, f"{module}.{name.decode()}" if module else name.decode(), files))
-    for module in _IMPORT.findall(text):
-        found.add(_module_file(top, module.decode(), files))
-    found.discard(None)
-    return found
+        items = re.sub(rb"#[^\n]*|[()\\]", b"", names).split(b",")      # comments, brackets out
+        words = [item.split()[0].decode() for item in items if item.split()]   # 'n as m' -> n
+        found.update(f"{name}.{w}" for w in words)
+        if any(f"{name}.{w}" not in modules for w in words):
+            found.add(name)                                 # a name that is the module's own
+    for names in _IMPORT.findall(text):
+        for dotted in _DOTTED.findall(names):
+            parts = dotted.decode().split(".")
+            deepest = next((".".join(parts[:n]) for n in range(len(parts), 1, -1)
+                            if ".".join(parts[:n]) in modules), None)
+            if deepest:
+                found.add(deepest)
+    return found & modules
 
 
 def source_digest(roots: list[Path]) -> str:
@@ -84,26 +108,29 @@ def source_digest(roots: list[Path]) -> str:
     globals a kernel reads (the state layout, the signal indices, the stop codes) into it as
     constants. An edit anywhere else keeps the cache. ``roots`` are package folders side by
     side."""
-    texts = {}
+    texts: dict[str, bytes] = {}
     for root in roots:
+        root = Path(root)
         for folder, subfolders, names in os.walk(root):
             subfolders[:] = [d for d in subfolders if d != "__pycache__"]
+            where = Path(folder).relative_to(root.parent).as_posix()
             for name in names:
                 if name.endswith(".py"):
-                    path = Path(folder, name)
-                    texts[path] = path.read_bytes()
-    top = Path(roots[0]).parent if roots else Path()
-    todo = [p for p, text in texts.items() if b"numba" in text and _USES_NUMBA.search(text)]
+                    texts[f"{where}/{name}"] = Path(folder, name).read_bytes()
+    by_module = {_module_name(relative): relative for relative in texts}
+    todo = [relative for relative, text in texts.items() if _uses_numba(text)]
     used = set(todo)
     while todo:
-        path = todo.pop()
-        for dep in _imported_files(path, texts[path], top, texts) - used:
-            used.add(dep)
-            todo.append(dep)
+        relative = todo.pop()
+        for name in _imported_modules(relative, texts[relative], by_module.keys()):
+            dep = by_module.get(name)
+            if dep is not None and dep not in used:
+                used.add(dep)
+                todo.append(dep)
     h = hashlib.sha256()
-    for path in sorted(used):
-        h.update(str(path.relative_to(top)).encode())
-        h.update(texts[path])
+    for relative in sorted(used):
+        h.update(relative.encode())
+        h.update(texts[relative])
     return h.hexdigest()[:16]
 
 

@@ -13,23 +13,54 @@ with the same function (:func:`subsim_ctrl.recording.write_content`), when:
 
 * a child cannot be used (:func:`fork_problem`): not Linux, or one core only, or rerun already
   imported in this process (nothing left to overlap, and rerun's threads would not survive a
-  fork);
-* or the child fails or dies. Its error is then raised here, with this process's traceback, and
-  nothing computed is lost.
+  fork); or the fork itself fails;
+* the run does not pickle;
+* or the child fails, dies, or has not replied within :func:`reply_deadline`. Its error is then
+  raised here, with this process's traceback, and nothing computed is lost.
 
-The child ignores Ctrl-C (the parent handles it), writes nothing to the terminal, and is
-killed and reaped by :meth:`LogWriter.close` (the ``with`` block's end).
+The child writes to a hidden file beside the log and renames it into place when it is complete,
+so a log at the path is never a part of one (an earlier log there stays until then). It ignores
+Ctrl-C (the parent handles it), writes nothing to the terminal and holds none of its streams,
+and is killed and reaped by :meth:`LogWriter.close` (the ``with`` block's end), which removes
+what an interrupted write left.
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import select
 import signal
 import sys
+import time
+import warnings
+import weakref
 from pathlib import Path
 
 from .log_content import log_content
+
+#: Seconds the child may take to write a log: this, plus REPLY_S_PER_MB per MB of the job
+#: (about 2 MB for the 600 s periscope-depth run, written in 0.05 s).
+REPLY_S = 30.0
+REPLY_S_PER_MB = 1.0
+
+#: The writers with a child: a process forked later from this one closes their pipes, so that
+#: a child of theirs always sees its pipe close when this process ends.
+_LIVE: "weakref.WeakSet[LogWriter]" = weakref.WeakSet()
+
+
+def _close_inherited() -> None:
+    for writer in list(_LIVE):
+        for fd in (writer._jobs, writer._replies):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        writer.pid = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_close_inherited)
 
 
 def fork_problem() -> str | None:
@@ -41,6 +72,17 @@ def fork_problem() -> str | None:
     if "rerun" in sys.modules:
         return "rerun is imported in this process already"
     return None
+
+
+def reply_deadline(job_bytes: int) -> float:
+    """Seconds the parent waits for the child to write a log from a job of ``job_bytes``."""
+    return REPLY_S + REPLY_S_PER_MB * job_bytes / 1e6
+
+
+def partial_path(path: str | Path, pid: int) -> Path:
+    """The hidden file child ``pid`` writes a log to before renaming it to ``path``."""
+    path = Path(path)
+    return path.with_name(f".{path.stem}.partial-{pid}.rrd")
 
 
 class LogWriter:
@@ -65,28 +107,51 @@ class LogWriter:
 
     def __init__(self, background: bool = True):
         self.pid: int | None = None
-        self._jobs = self._replies = None
+        self._jobs = self._replies = -1
+        self._pending: Path | None = None      # the partial file of a job sent and not answered
         if background and fork_problem() is None:
             self._start()
 
     def _start(self) -> None:
+        for stream in (sys.stdout, sys.stderr):      # nothing buffered here is written twice
+            if stream is not None:
+                try:
+                    stream.flush()
+                except (OSError, ValueError):
+                    pass
         jobs_r, jobs_w = os.pipe()
         replies_r, replies_w = os.pipe()
-        for stream in (sys.stdout, sys.stderr):      # nothing buffered here is written twice
-            stream.flush()
-        pid = os.fork()
+        # Ctrl-C held back over the fork: the child ignores it before it can arrive there
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            with warnings.catch_warnings():
+                # Python 3.12+ warns of a fork with other threads: here OpenBLAS's, idle, which
+                # quiesce at a fork (its own atfork handlers); the child runs no BLAS and no
+                # numba, only the writer and rerun, whose threads start in the child
+                warnings.simplefilter("ignore", DeprecationWarning)
+                pid = os.fork()
+        except OSError:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            for fd in (jobs_r, jobs_w, replies_r, replies_w):
+                os.close(fd)
+            return                               # no child: the logs are written here
         if pid == 0:
             status = 1
             try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
                 os.close(jobs_w)
                 os.close(replies_r)
                 status = _serve(jobs_r, replies_w)
             finally:
                 os._exit(status)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
         os.close(jobs_r)
         os.close(replies_w)
-        self.pid = pid
-        self._jobs, self._replies = os.fdopen(jobs_w, "wb"), os.fdopen(replies_r, "rb")
+        os.set_blocking(jobs_w, False)
+        os.set_blocking(replies_r, False)
+        self.pid, self._jobs, self._replies = pid, jobs_w, replies_r
+        _LIVE.add(self)
 
     def write(self, result, path: str | Path, seaway=None) -> Path:
         """Write ``result``'s log (a RunResult) to ``path`` (.rrd), with the sea-surface frames of
@@ -98,24 +163,59 @@ class LogWriter:
             except Exception:                # something in the run's metadata does not pickle
                 job = None
             if job is not None:
-                try:
-                    self._jobs.write(job)
-                    self._jobs.flush()
-                    return Path(pickle.load(self._replies))
-                except (OSError, EOFError, pickle.UnpicklingError):
-                    pass                     # the child failed or died
-            self.close()                     # and the log is written here
+                self._pending = partial_path(path, self.pid)
+                deadline = time.monotonic() + reply_deadline(len(job))
+                if self._send(len(job).to_bytes(8, "little") + job, deadline):
+                    written = self._reply(deadline)
+                    if written is not None:
+                        self._pending = None
+                        return Path(written)
+            self.close()                     # the child failed, died or stalled: write here
         from .recording import write_content
 
         return write_content(content, path)
 
+    def _send(self, data: bytes, deadline: float) -> bool:
+        """All of ``data`` down the jobs pipe by ``deadline``; False if the child is gone or
+        has not taken it by then."""
+        view = memoryview(data)
+        while view:
+            if not _ready(self._jobs, deadline, write=True):
+                return False
+            try:
+                view = view[os.write(self._jobs, view):]
+            except BlockingIOError:
+                continue
+            except OSError:                  # the child closed its end: it ended
+                return False
+        return True
+
+    def _reply(self, deadline: float) -> str | None:
+        """The child's reply (the path it wrote) by ``deadline``; None if it ended without one
+        or is late."""
+        data = b""
+        while not data.endswith(b"\n"):
+            if not _ready(self._replies, deadline):
+                return None
+            try:
+                chunk = os.read(self._replies, 4096)
+            except BlockingIOError:
+                continue
+            except OSError:
+                return None
+            if not chunk:
+                return None
+            data += chunk
+        return data[:-1].decode()
+
     def close(self) -> None:
-        """End the child (it has replied to every job sent, so nothing is cut short) and reap it."""
+        """End the child and reap it; remove the file of a write it had not finished."""
         if self.pid is None:
             return
-        for f in (self._jobs, self._replies):
+        _LIVE.discard(self)
+        for fd in (self._jobs, self._replies):
             try:
-                f.close()
+                os.close(fd)
             except OSError:
                 pass
         try:
@@ -126,6 +226,12 @@ class LogWriter:
             os.waitpid(self.pid, 0)
         except ChildProcessError:
             pass
+        if self._pending is not None:
+            try:
+                self._pending.unlink(missing_ok=True)
+            except OSError:                  # e.g. its folder is a file: nothing was made
+                pass
+            self._pending = None
         self.pid = None
 
     def __enter__(self) -> "LogWriter":
@@ -135,11 +241,25 @@ class LogWriter:
         self.close()
 
 
+def _ready(fd: int, deadline: float, write: bool = False) -> bool:
+    """Wait until ``fd`` can be read (or written) or ``deadline`` (time.monotonic) passes."""
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return False
+        try:
+            r, w, _ = select.select([] if write else [fd], [fd] if write else [], [], left)
+        except InterruptedError:
+            continue
+        if r or w:
+            return True
+
+
 def _serve(jobs_fd: int, replies_fd: int) -> int:
-    """The child: import the writer, then write each (content, path) job that comes, replying
-    with the path, until the parent closes the pipe (status 0). Any failure ends the child
+    """The child: import the writer, then write each job that comes (8 bytes of length, then the
+    pickled (content, path)) to its partial file, rename it to the path, and reply with the path
+    and a newline, until the parent closes the pipe (status 0). Any failure ends the child
     (status 1) without a word: the parent then writes that log itself and reports the error."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
@@ -149,13 +269,19 @@ def _serve(jobs_fd: int, replies_fd: int) -> int:
         except BaseException:
             return 1
         while True:
-            try:
-                content, path = pickle.load(jobs)
-            except EOFError:
+            size = jobs.read(8)
+            if len(size) < 8:
                 return 0
+            content, path = pickle.loads(jobs.read(int.from_bytes(size, "little")))
+            part = partial_path(path, os.getpid())
             try:
-                written = str(write_content(content, path))
+                write_content(content, part)
+                os.replace(part, path)
             except BaseException:
+                try:
+                    part.unlink(missing_ok=True)
+                except OSError:
+                    pass
                 return 1
-            pickle.dump(written, replies)
+            replies.write(f"{path}\n".encode())
             replies.flush()

@@ -61,3 +61,15 @@ def test_a_reader_that_leaves_early_gives_141_as_main_does(tmp_path):
                           timeout=300)
     assert done.returncode == 141
     assert done.stderr == ""
+
+
+def test_a_run_started_with_stdout_closed_still_leaves_its_log_and_summary(tmp_path):
+    """``subsim run ... >&-``: Python has no sys.stdout then; the run, its log (from the log
+    writer's child) and its summary are all there, and the status is 0."""
+    argv = ["run", "periscope-depth", "--duration", "20", "--out", "pd.rrd", "--quiet"]
+    line = " ".join(shlex.quote(a) for a in command(argv)) + " >&-"
+    done = subprocess.run(["bash", "-c", line], cwd=tmp_path, env=BUFFERED, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert read_run(tmp_path / "pd.rrd").t[-1] == 20.0
+    assert "depth error RMS [m]" in (tmp_path / "pd.txt").read_text()

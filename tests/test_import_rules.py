@@ -86,6 +86,8 @@ def test_light_commands_import_no_report_packages(argv, tmp_path):
     assert modules_after(argv, tmp_path) == []
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux") or len(__import__("os").sched_getaffinity(0)) < 2,
+                    reason="the log writer forks on Linux with 2 cores or more (else the run writes its log)")
 def test_the_main_job_leaves_rerun_to_its_log_writer(tmp_path):
     """``subsim run`` writes its .rrd from a forked child (``subsim_ctrl.log_writer``), so its own
     process never imports rerun; the log it leaves is complete."""

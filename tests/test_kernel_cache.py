@@ -172,3 +172,28 @@ def test_wave_loads_compiled_here_equal_the_loads_from_the_cache(tmp_path):
     assert np.isfinite(compiled).all() and np.abs(compiled).max() > 0
     assert np.array_equal(compiled, loaded)
 
+
+
+def test_every_file_that_compiles_kernels_imports_numba_itself():
+    """The digest starts from the files that import numba: a kernel compiled through a helper
+    of another file (a wrapper around njit) would not be seen, so none is."""
+    import re
+
+    compiles = re.compile(rb"^[ \t]*@[\w.]*(?:njit|jit|overload|overload_method|intrinsic|register_jitable|"
+                          rb"vectorize|guvectorize|cfunc)\b|^[^#\n]*=[ \t]*[\w.]*njit\(", re.M)
+    here = kernel_cache.Path(kernel_cache.__file__).parent
+    found = 0
+    for path in sorted([*here.rglob("*.py"), *(here.parent / "controllers").rglob("*.py")]):
+        text = path.read_bytes()
+        if compiles.search(text):
+            found += 1
+            assert kernel_cache._uses_numba(text), path
+    assert found >= 10                                   # the pattern finds the kernel files
+
+
+def test_a_kernel_file_is_one_that_imports_numba():
+    assert kernel_cache._uses_numba(b"import numpy as np, numba\n")
+    assert kernel_cache._uses_numba(b'"""doc"""\n    from numba import njit\n')
+    assert not kernel_cache._uses_numba(b"# numba compiles this\nx = 'numba'\n")
+    assert not kernel_cache._uses_numba(b"from .numba_helpers import f\n")
+    assert not kernel_cache._uses_numba(b"from . import kernel_cache  # numba's cache folder first\n")

@@ -27,34 +27,51 @@ from subsim_ctrl.simulation.simulator import seaway_for, simulate
 
 DURATION = 30.0
 
-#: Runs the 30 s periscope-depth case and writes its log with a LogWriter, in a fresh process.
-#: argv: what to do first ("none"; "sigint" or "kill" the child; "unpicklable": put a function in
-#: the run's metadata), the .rrd path.
-SCRIPT = f"""
+#: Runs the periscope-depth case and writes its log with a LogWriter, in a fresh process.
+#: argv: what to do first ("none"; "sigint", "kill" or "stop" the child; "unpicklable": put a
+#: function in the run's metadata; "interrupt": Ctrl-C that many ms into the write), the .rrd
+#: path, the run's duration [s] and, for "interrupt", the delay [ms].
+SCRIPT = """
 import json, os, signal, sys
 from controllers.for_scenario import design_for
 from subsim_ctrl import build_model, load_boat
+from subsim_ctrl import log_writer
 from subsim_ctrl.log_writer import LogWriter, fork_problem
 from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import seaway_for, simulate
 
-before, out = sys.argv[1], sys.argv[2]
-facts = {{"problem": fork_problem()}}
+before, out, duration = sys.argv[1], sys.argv[2], float(sys.argv[3])
+facts = {"problem": fork_problem()}
+
+
+def ctrl_c(*_):
+    raise KeyboardInterrupt
+
+
 with LogWriter() as logs:
     child = facts["child"] = logs.pid
-    s = load_scenario("periscope-depth").replace(duration={DURATION})
+    s = load_scenario("periscope-depth").replace(duration=duration)
     model = build_model(load_boat(s.boat))
     result = simulate(model, s, design_for(model, s))
     if before == "sigint":
         os.kill(child, signal.SIGINT)
     elif before == "kill":
         os.kill(child, signal.SIGKILL)
+    elif before == "stop":
+        os.kill(child, signal.SIGSTOP)
+        log_writer.REPLY_S = 1.0
     elif before == "unpicklable":
         result.metadata["note"] = lambda: "a function does not pickle"
+    elif before == "interrupt":
+        signal.signal(signal.SIGALRM, ctrl_c)
+        signal.setitimer(signal.ITIMER_REAL, float(sys.argv[4]) / 1000)
     try:
         facts["path"] = str(logs.write(result, out, seaway_for(s)))
+        signal.setitimer(signal.ITIMER_REAL, 0)
+    except KeyboardInterrupt:
+        facts["interrupted"] = True
     except Exception as exc:
-        facts["error"] = f"{{type(exc).__name__}}: {{exc}}"
+        facts["error"] = f"{type(exc).__name__}: {exc}"
     facts["child_after_write"] = logs.pid
     facts["rerun_here"] = "rerun" in sys.modules
 try:
@@ -65,10 +82,14 @@ except ChildProcessError:
 print(json.dumps(facts))
 """
 
+#: The child is forked on Linux with two cores or more (fork_problem in a fresh process).
+needs_fork = pytest.mark.skipif(not sys.platform.startswith("linux") or len(os.sched_getaffinity(0)) < 2,
+                                reason="the background writer forks on Linux with 2 cores or more")
 
-def fresh(before: str, out: Path) -> dict:
-    done = subprocess.run([sys.executable, "-c", SCRIPT, before, str(out)], capture_output=True, text=True,
-                          timeout=300)
+
+def fresh(before: str, out: Path, duration: float = DURATION, *extra) -> dict:
+    done = subprocess.run([sys.executable, "-c", SCRIPT, before, str(out), str(duration), *map(str, extra)],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     return json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -98,6 +119,7 @@ def logged(path) -> dict:
     return columns
 
 
+@needs_fork
 def test_the_child_writes_the_log_this_process_would_and_ignores_ctrl_c(reference, tmp_path):
     facts = fresh("sigint", tmp_path / "bg.rrd")
     assert facts["problem"] is None and facts["child"]
@@ -112,6 +134,7 @@ def test_the_child_writes_the_log_this_process_would_and_ignores_ctrl_c(referenc
     assert len(read_run(facts["path"]).t) == int(DURATION / 0.1) + 1
 
 
+@needs_fork
 def test_a_child_that_died_leaves_the_log_to_this_process(reference, tmp_path):
     facts = fresh("kill", tmp_path / "bg.rrd")
     assert facts["child"] and facts["child_after_write"] is None
@@ -120,12 +143,37 @@ def test_a_child_that_died_leaves_the_log_to_this_process(reference, tmp_path):
     assert logged(facts["path"]) == logged(reference)
 
 
+@needs_fork
+def test_a_child_that_stalls_is_given_up_and_the_log_written_here(reference, tmp_path):
+    facts = fresh("stop", tmp_path / "bg.rrd")
+    assert facts["child"] and facts["child_after_write"] is None and facts["reaped"]
+    assert "error" not in facts and logged(facts["path"]) == logged(reference)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bg.rrd"]
+
+
+@needs_fork
+@pytest.mark.parametrize("delay_ms", [20, 45, 70])
+def test_ctrl_c_in_the_write_leaves_the_earlier_log_or_the_new_one_never_a_part(reference, tmp_path, delay_ms):
+    """A 600 s run's log (about 2 MB, some 50 ms for the child to write) interrupted at three
+    moments: the path holds the earlier log (a 30 s run) or the new one, whole, and no partial
+    file is left. (The new one can be there after an interrupt: the child renamed it into place
+    just before its reply was read.)"""
+    out = tmp_path / "pd.rrd"
+    out.write_bytes(Path(reference).read_bytes())
+    facts = fresh("interrupt", out, 600.0, delay_ms)
+    assert facts["reaped"] and "error" not in facts
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pd.rrd"]
+    assert read_run(out).t[-1] in ((DURATION, 600.0) if facts.get("interrupted") else (600.0,))
+
+
+@needs_fork
 def test_a_run_that_does_not_pickle_is_written_here(tmp_path):
     facts = fresh("unpicklable", tmp_path / "bg.rrd")
     assert facts["child"] and facts["child_after_write"] is None and facts["reaped"]
     assert "error" not in facts and read_run(facts["path"]).t[-1] == DURATION
 
 
+@needs_fork
 def test_a_log_that_cannot_be_written_names_its_path_and_the_child_is_reaped(tmp_path):
     (tmp_path / "notes").write_text("a file, not a folder")
     facts = fresh("none", tmp_path / "notes" / "run.rrd")
@@ -136,7 +184,9 @@ def test_a_log_that_cannot_be_written_names_its_path_and_the_child_is_reaped(tmp
 def test_with_rerun_imported_the_log_is_written_here(reference, tmp_path):
     """This test process has imported rerun: forking it could leave rerun's threads' locks held
     in the child, so the writer writes in this process."""
-    assert fork_problem() == "rerun is imported in this process already"
+    assert fork_problem() is not None
+    if sys.platform.startswith("linux") and len(os.sched_getaffinity(0)) >= 2:
+        assert fork_problem() == "rerun is imported in this process already"
     s = load_scenario("periscope-depth").replace(duration=DURATION)
     model = build_model(load_boat(s.boat))
     result = simulate(model, s, design_for(model, s))
@@ -148,6 +198,7 @@ def test_with_rerun_imported_the_log_is_written_here(reference, tmp_path):
         LogWriter(background=False).write(result, tmp_path / "here.txt")
 
 
+@needs_fork
 def test_a_bad_scenario_ends_the_waiting_child_at_once(tmp_path):
     """``subsim run`` forks its writer first; bad input then ends the run, and its child with it
     (no child of the process is left, running or unreaped)."""
@@ -160,3 +211,27 @@ def test_a_bad_scenario_ends_the_waiting_child_at_once(tmp_path):
     assert json.loads(done.stdout.strip().splitlines()[-1]) == [2, False], done.stderr
     assert "depth" in done.stderr
     assert not list(tmp_path.iterdir())
+
+
+@needs_fork
+def test_a_process_forked_later_does_not_hold_the_writers_pipes():
+    """A pool or a second writer forked after the writer's child must not keep its pipes open:
+    the child would then outlive this process (its pipe never closing)."""
+    code = ("import os, sys\n"
+            "from subsim_ctrl.log_writer import LogWriter\n"
+            "logs = LogWriter()\n"
+            "fds = (logs._jobs, logs._replies)\n"
+            "pid = os.fork()\n"
+            "if pid == 0:\n"
+            "    closed = 0\n"
+            "    for fd in fds:\n"
+            "        try:\n"
+            "            os.fstat(fd)\n"
+            "        except OSError:\n"
+            "            closed += 1\n"
+            "    os._exit(10 + closed + (logs.pid is None))\n"
+            "status = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])\n"
+            "logs.close()\n"
+            "print(status)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.stdout.strip() == "13", done.stderr
