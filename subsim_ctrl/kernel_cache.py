@@ -34,30 +34,38 @@ _PACKAGES = ("subsim_ctrl", "controllers")
 KEEP_OLD = 3
 
 
+_STATEMENT = re.compile(rb"(?:import|from)[ \t]")
+
+
 def _uses_numba(text: bytes) -> bool:
-    """Whether a line of ``text`` imports numba (the file defines kernels, overloads or
-    intrinsics), also as one of several names (``import numpy as np, numba``)."""
+    """Whether a statement of ``text`` imports numba (the file defines kernels, overloads or
+    intrinsics), also as one of several names (``import numpy as np, numba``), after a ';', or
+    on the continuation line of a backslash; not in a comment."""
     at = text.find(b"numba")
     while at >= 0:
-        line = text[text.rfind(b"\n", 0, at) + 1:at].lstrip()
+        start = text.rfind(b"\n", 0, at) + 1
+        while start >= 2 and text[:start - 1].rstrip(b"\r").endswith(b"\\"):
+            start = text.rfind(b"\n", 0, start - 1) + 1           # a continued line: from its first
+        line = text[start:at].replace(b"\\\r\n", b" ").replace(b"\\\n", b" ")
+        statement = line.rsplit(b";", 1)[-1].lstrip()
         end = text[at + 5:at + 6]
-        if (line.startswith((b"import ", b"from ")) and b"#" not in line        # not in a comment
-                and not (end.isalnum() or end == b"_")):
+        if (_STATEMENT.match(statement) and b"#" not in line and not (end.isalnum() or end == b"_")):
             return True
         at = text.find(b"numba", at + 5)
     return False
 
 
-#: ``from .a.b import x, y``, relative or absolute, its names possibly in parentheses over
-#: lines or continued with a backslash (up to a ';'). Not anchored to a line's start, which keeps the search
-#: fast: prose in a docstring that reads like an import only hashes a file more, and the
-#: parentheses take names, commas, spaces and comments only, so prose does not run on over
-#: the imports after it.
-_FROM = re.compile(rb"from[ \t]+(\.*)([\w.]*)[ \t]+import[ \t]+"
-                   rb"(\((?:[\w \t\r\n,]|#[^\n]*)*\)|(?:[^\n\\;]|\\\n)*)")
-#: ``import a, b.c as d`` (an import of several modules, possibly of these packages: read by
-#: :data:`_DOTTED`; a ``from m import`` matches too, and its names, not dotted, are ignored).
-_IMPORT = re.compile(rb"import[ \t]+([\w., \t]*)")
+#: ``from .a.b import x, y``, relative or absolute (``from .import x`` too), its names possibly
+#: in parentheses over lines or continued with a backslash (up to a ';'). Not anchored to a
+#: line's start, which keeps the search fast: prose in a docstring that reads like an import
+#: only hashes a file more, and the parentheses take names, commas, spaces and comments only,
+#: so prose does not run on over the imports after it.
+_FROM = re.compile(rb"from[ \t]+(\.*)([\w.]*)[ \t]*import[ \t]+"
+                   rb"(\((?:[\w \t\r\n,]|#[^\n]*)*\)|(?:[^\n\\;]|\\\r?\n)*)")
+#: ``import a, b.c as d`` (an import of several modules, possibly of these packages, possibly
+#: continued with a backslash: read by :data:`_DOTTED`; a ``from m import`` matches too, and
+#: its names, not dotted, are ignored).
+_IMPORT = re.compile(rb"import[ \t]+((?:[\w., \t]|\\\r?\n)*)")
 #: A dotted name of these packages (``subsim_ctrl.a.b``) in an import.
 _DOTTED = re.compile(rb"\b(?:" + "|".join(_PACKAGES).encode() + rb")(?:\.\w+)+")
 
@@ -72,9 +80,9 @@ def _module_name(relative: str) -> str:
 def _imported_modules(relative: str, text: bytes, modules) -> set[str]:
     """The modules (of ``modules``, the names of these packages' modules) whose values file
     ``relative`` (its path from the packages' folder) can read: for ``from m import n``, ``m.n``
-    if it is a module, else ``m`` (n is m's); for ``import a.b.c``, the deepest of them that is
-    a module. A package's __init__ that an import of its module runs on the way is
-    not one: nothing of it is named."""
+    if it is a module, else ``m`` (n is m's); for ``import a.b.c``, a.b and a.b.c (its code may
+    read either; not the top package a, whose __init__ brings in everything). A package's __init__ that ``from .pkg import mod`` runs on the
+    way is not one: nothing of it is named."""
     module = _module_name(relative)
     package = module if relative.endswith("/__init__.py") else module.rpartition(".")[0]
     found = set()
@@ -94,20 +102,17 @@ def _imported_modules(relative: str, text: bytes, modules) -> set[str]:
     for names in _IMPORT.findall(text):
         for dotted in _DOTTED.findall(names):
             parts = dotted.decode().split(".")
-            deepest = next((".".join(parts[:n]) for n in range(len(parts), 1, -1)
-                            if ".".join(parts[:n]) in modules), None)
-            if deepest:
-                found.add(deepest)
+            # the modules on the way, but the top package (whose __init__ imports all)
+            found.update(".".join(parts[:n]) for n in range(2, len(parts) + 1))
     return found & modules
 
 
-def source_digest(roots: list[Path]) -> str:
-    """A short hash of the sources the compiled kernels are made of (paths and contents, in
-    path order): every .py file under ``roots`` that imports numba, and every module of these
-    packages that those import, directly or through one another, for numba compiles the
-    globals a kernel reads (the state layout, the signal indices, the stop codes) into it as
-    constants. An edit anywhere else keeps the cache. ``roots`` are package folders side by
-    side."""
+def kernel_sources(roots: list[Path]) -> dict[str, bytes]:
+    """The sources the compiled kernels are made of, path (from the packages' folder) -> text:
+    every .py file under ``roots`` (package folders side by side) that imports numba, and every
+    module of these packages that those import, directly or through one another, for numba
+    compiles the globals a kernel reads (the state layout, the signal indices, the stop codes)
+    into it as constants."""
     texts: dict[str, bytes] = {}
     for root in roots:
         root = Path(root)
@@ -127,10 +132,16 @@ def source_digest(roots: list[Path]) -> str:
             if dep is not None and dep not in used:
                 used.add(dep)
                 todo.append(dep)
+    return {relative: texts[relative] for relative in sorted(used)}
+
+
+def source_digest(roots: list[Path]) -> str:
+    """A short hash of :func:`kernel_sources` (paths and contents, in path order): an edit to
+    any of them starts a fresh cache, an edit anywhere else keeps it."""
     h = hashlib.sha256()
-    for relative in sorted(used):
+    for relative, text in kernel_sources(roots).items():
         h.update(relative.encode())
-        h.update(texts[relative])
+        h.update(text)
     return h.hexdigest()[:16]
 
 

@@ -13,31 +13,35 @@ with the same function (:func:`subsim_ctrl.recording.write_content`), when:
 
 * a child cannot be used (:func:`fork_problem`): not Linux, or one core only, or rerun already
   imported in this process (nothing left to overlap, and rerun's threads would not survive a
-  fork); or the fork itself fails;
+  fork), or other Python threads running; or the fork itself fails;
 * the run does not pickle;
 * or the child fails, dies, or has not replied within :func:`reply_deadline`. Its error is then
   raised here, with this process's traceback, and nothing computed is lost.
 
-The child writes to a hidden file beside the log and renames it into place when it is complete,
-so a log at the path is never a part of one (an earlier log there stays until then). It ignores
-Ctrl-C (the parent handles it), writes nothing to the terminal and holds none of its streams,
-and is killed and reaped by :meth:`LogWriter.close` (the ``with`` block's end), which removes
-what an interrupted write left.
+Either way the log is filled as a hidden file beside the path and renamed into place when it is
+complete (:func:`subsim_ctrl.outputs.written_whole`), so a log at the path is never a part of
+one (an earlier log there stays until then). The child ignores Ctrl-C (the parent handles it),
+writes nothing to the terminal and holds none of its streams, and is killed and reaped by
+:meth:`LogWriter.close` (the ``with`` block's end), which removes what an interrupted write of
+the child's left.
 """
 
 from __future__ import annotations
 
+import fcntl
 import os
 import pickle
 import select
 import signal
 import sys
+import threading
 import time
 import warnings
 import weakref
 from pathlib import Path
 
 from .log_content import log_content
+from .outputs import partial_path
 
 #: Seconds the child may take to write a log: this, plus REPLY_S_PER_MB per MB of the job
 #: (about 2 MB for the 600 s periscope-depth run, written in 0.05 s).
@@ -71,18 +75,14 @@ def fork_problem() -> str | None:
         return "one core: nothing to overlap"
     if "rerun" in sys.modules:
         return "rerun is imported in this process already"
+    if threading.active_count() > 1:
+        return "other Python threads are running: a fork would copy their locks"
     return None
 
 
 def reply_deadline(job_bytes: int) -> float:
     """Seconds the parent waits for the child to write a log from a job of ``job_bytes``."""
     return REPLY_S + REPLY_S_PER_MB * job_bytes / 1e6
-
-
-def partial_path(path: str | Path, pid: int) -> Path:
-    """The hidden file child ``pid`` writes a log to before renaming it to ``path``."""
-    path = Path(path)
-    return path.with_name(f".{path.stem}.partial-{pid}.rrd")
 
 
 class LogWriter:
@@ -119,43 +119,47 @@ class LogWriter:
                     stream.flush()
                 except (OSError, ValueError):
                     pass
-        jobs_r, jobs_w = os.pipe()
-        replies_r, replies_w = os.pipe()
-        # Ctrl-C held back over the fork: the child ignores it before it can arrive there
+        # above the standard streams' numbers: with one of them closed (>&-) a pipe would take
+        # its place, and the child's redirection of its streams would cut it
+        jobs_r, jobs_w, replies_r, replies_w = fds = [_above_stdio(fd) for fd in (*os.pipe(), *os.pipe())]
+        # Ctrl-C held back over the fork, until the child ignores it and this side has the child
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
-            with warnings.catch_warnings():
-                # Python 3.12+ warns of a fork with other threads: here OpenBLAS's, idle, which
-                # quiesce at a fork (its own atfork handlers); the child runs no BLAS and no
-                # numba, only the writer and rerun, whose threads start in the child
-                warnings.simplefilter("ignore", DeprecationWarning)
-                pid = os.fork()
-        except OSError:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-            for fd in (jobs_r, jobs_w, replies_r, replies_w):
-                os.close(fd)
-            return                               # no child: the logs are written here
-        if pid == 0:
-            status = 1
             try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
-                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-                os.close(jobs_w)
-                os.close(replies_r)
-                status = _serve(jobs_r, replies_w)
-            finally:
-                os._exit(status)
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-        os.close(jobs_r)
-        os.close(replies_w)
-        os.set_blocking(jobs_w, False)
-        os.set_blocking(replies_r, False)
-        self.pid, self._jobs, self._replies = pid, jobs_w, replies_r
-        _LIVE.add(self)
+                with warnings.catch_warnings():
+                    # Python 3.12+ warns of a fork with other threads: here OpenBLAS's, idle,
+                    # which quiesce at a fork (their atfork handlers); no Python thread runs
+                    # (fork_problem); the child runs no BLAS and no numba, only the writer and
+                    # rerun, whose threads start in the child
+                    warnings.simplefilter("ignore", DeprecationWarning)
+                    pid = os.fork()
+            except Exception:                    # no child (EAGAIN, ENOMEM...): logs written here
+                for fd in fds:
+                    os.close(fd)
+                return
+            if pid == 0:
+                status = 1
+                try:
+                    signal.signal(signal.SIGINT, signal.SIG_IGN)
+                    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+                    os.close(jobs_w)
+                    os.close(replies_r)
+                    status = _serve(jobs_r, replies_w)
+                finally:
+                    os._exit(status)
+            os.close(jobs_r)
+            os.close(replies_w)
+            os.set_blocking(jobs_w, False)
+            os.set_blocking(replies_r, False)
+            self.pid, self._jobs, self._replies = pid, jobs_w, replies_r
+            _LIVE.add(self)
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
     def write(self, result, path: str | Path, seaway=None) -> Path:
         """Write ``result``'s log (a RunResult) to ``path`` (.rrd), with the sea-surface frames of
         ``seaway`` (None: calm water). Returns the path once the file is complete."""
+        path = Path(path).resolve()                 # as the child will see it, whatever its cwd
         content = log_content(result, seaway)
         if self.pid is not None:
             try:
@@ -166,10 +170,9 @@ class LogWriter:
                 self._pending = partial_path(path, self.pid)
                 deadline = time.monotonic() + reply_deadline(len(job))
                 if self._send(len(job).to_bytes(8, "little") + job, deadline):
-                    written = self._reply(deadline)
-                    if written is not None:
+                    if self._reply(deadline) == str(path):
                         self._pending = None
-                        return Path(written)
+                        return path
             self.close()                     # the child failed, died or stalled: write here
         from .recording import write_content
 
@@ -242,24 +245,43 @@ class LogWriter:
 
 
 def _ready(fd: int, deadline: float, write: bool = False) -> bool:
-    """Wait until ``fd`` can be read (or written) or ``deadline`` (time.monotonic) passes."""
+    """Wait until ``fd`` can be read (or written), or has hung up, or ``deadline``
+    (time.monotonic) passes (False)."""
+    poller = select.poll()
+    poller.register(fd, select.POLLOUT if write else select.POLLIN)
     while True:
         left = deadline - time.monotonic()
         if left <= 0:
             return False
         try:
-            r, w, _ = select.select([] if write else [fd], [fd] if write else [], [], left)
+            if poller.poll(left * 1000):
+                return True
         except InterruptedError:
             continue
-        if r or w:
-            return True
+
+
+def _above_stdio(fd: int) -> int:
+    """``fd`` moved to a number above 2 (close-on-exec, as os.pipe makes them)."""
+    if fd > 2:
+        return fd
+    moved = fcntl.fcntl(fd, fcntl.F_DUPFD_CLOEXEC, 3)
+    os.close(fd)
+    return moved
+
+
+def _leave(*_) -> None:
+    raise SystemExit(1)
 
 
 def _serve(jobs_fd: int, replies_fd: int) -> int:
     """The child: import the writer, then write each job that comes (8 bytes of length, then the
-    pickled (content, path)) to its partial file, rename it to the path, and reply with the path
-    and a newline, until the parent closes the pipe (status 0). Any failure ends the child
-    (status 1) without a word: the parent then writes that log itself and reports the error."""
+    pickled (content, path)) and reply with the path and a newline, until the parent closes the
+    pipe (status 0). write_content fills a partial file named for this process and renames it to
+    the path; a SIGTERM or SIGHUP ends the child through the same clean-up. Any failure ends the
+    child (status 1) without a word: the parent then writes that log itself and reports the
+    error."""
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _leave)
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
@@ -273,15 +295,9 @@ def _serve(jobs_fd: int, replies_fd: int) -> int:
             if len(size) < 8:
                 return 0
             content, path = pickle.loads(jobs.read(int.from_bytes(size, "little")))
-            part = partial_path(path, os.getpid())
             try:
-                write_content(content, part)
-                os.replace(part, path)
+                written = str(write_content(content, path))
             except BaseException:
-                try:
-                    part.unlink(missing_ok=True)
-                except OSError:
-                    pass
                 return 1
-            replies.write(f"{path}\n".encode())
+            replies.write(f"{written}\n".encode())
             replies.flush()

@@ -8,7 +8,10 @@ result without being told to).
 from __future__ import annotations
 
 import os
+import stat
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 from .errors import WorkbenchError
 
@@ -76,3 +79,32 @@ def check_folder(path: str | Path, flag: str = "--out") -> Path:
     if not os.access(path, os.W_OK):
         raise OutputError(f"{flag} {path}: the folder is not writable")
     return path.resolve()
+
+
+def partial_path(path: str | Path, pid: int | None = None) -> Path:
+    """The hidden file beside ``path`` that process ``pid`` (default: this one) fills before
+    :func:`written_whole` renames it to ``path``."""
+    path = Path(path)
+    return path.with_name(f".{path.stem}.partial-{os.getpid() if pid is None else pid}{path.suffix}")
+
+
+@contextmanager
+def written_whole(path: str | Path) -> Iterator[Path]:
+    """Write a file whole or not at all: yields the partial file to write (:func:`partial_path`);
+    when the block ends, renames it to ``path`` (a symlink's target; an existing file's mode
+    kept), so that a reader or an interrupted writer never finds part of a file there (an
+    earlier one stays until then). On any exception, Ctrl-C included, removes it and re-raises.
+    """
+    target = Path(os.path.realpath(path))
+    part = partial_path(target)
+    try:
+        yield part
+        if target.exists():
+            os.chmod(part, stat.S_IMODE(target.stat().st_mode))
+        os.replace(part, target)
+    except BaseException:
+        try:
+            part.unlink(missing_ok=True)
+        except OSError:
+            pass
+        raise

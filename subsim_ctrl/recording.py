@@ -41,6 +41,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .errors import WorkbenchError
+from .outputs import written_whole
 from .log_content import SEA_GRID, LogContent, log_content, report_markdown, sea_frame_rows, sea_patches
 from .review import KINDS, run_kind, turning_marks
 from .simulation.result import SIGNALS, RunResult
@@ -537,15 +538,16 @@ def write_content(content: LogContent, path: str | Path, layout=None) -> Path:
     path = check_writable(path)
     result = content.result
     kind = layout if isinstance(layout, (str, rrb.Blueprint)) else content.kind
-    rec = rr.RecordingStream(APPLICATION, recording_id=_run_id(result.metadata))
-    rec.save(str(path), default_blueprint=_resolve_layout(kind, result.metadata, result))
-    w = _RunWriter(rec, result.metadata)
-    w.begin()
-    w.rows(result.t, result.data, sea=False)
-    w.sea_frames(content.sea_times, content.sea_vertices)
-    w.finish(result, content.report, kind if isinstance(kind, str) else content.kind)
-    rec.flush()
-    rec.disconnect()
+    with written_whole(path) as part:          # whole or not at all: never part of a log there
+        rec = rr.RecordingStream(APPLICATION, recording_id=_run_id(result.metadata))
+        rec.save(str(part), default_blueprint=_resolve_layout(kind, result.metadata, result))
+        w = _RunWriter(rec, result.metadata)
+        w.begin()
+        w.rows(result.t, result.data, sea=False)
+        w.sea_frames(content.sea_times, content.sea_vertices)
+        w.finish(result, content.report, kind if isinstance(kind, str) else content.kind)
+        rec.flush()
+        rec.disconnect()
     return path
 
 
@@ -617,11 +619,17 @@ def write_table(path: str | Path, name: str, index_name: str, index: np.ndarray,
     """A study without a time history (e.g. load supportability): series over an index such as
     speed. The index is a sequence timeline (in tenths when it is not whole numbers)."""
     path = check_writable(path)
+    with written_whole(path) as part:
+        _table_log(part, name, index_name, index, columns, report)
+    return path
+
+
+def _table_log(part: Path, name: str, index_name: str, index: np.ndarray, columns: dict, report: str) -> None:
     index = np.asarray(index, dtype=float)
     whole = np.allclose(index, np.round(index))
     timeline = index_name if whole else f"{index_name}_x10"
     rec = rr.RecordingStream(APPLICATION, recording_id=name)
-    rec.save(str(path), default_blueprint=table_blueprint(name))
+    rec.save(str(part), default_blueprint=table_blueprint(name))
     idx = [rr.TimeColumn(timeline, sequence=np.round(index * (1 if whole else 10)).astype(np.int64))]
     colours = (BLUE, ORANGE, GREEN, RED, PURPLE, TEAL)
     for i, (key, values) in enumerate(columns.items()):
@@ -634,7 +642,6 @@ def write_table(path: str | Path, name: str, index_name: str, index: np.ndarray,
     rec.log("run/parameters", rr.TextDocument(json.dumps(meta, default=_json_default)), static=True)
     rec.flush()
     rec.disconnect()
-    return path
 
 
 def _json_default(o):
@@ -653,10 +660,16 @@ def write_comparison(a, b, path: str | Path, title_a: str, title_b: str, table_m
     """A comparison log of two runs read back (LoggedRun): the same signals overlaid (A solid
     blue, B orange) in one view per group, and the metrics side by side with the differences."""
     path = check_writable(path)
+    with written_whole(path) as part:
+        _comparison_log(part, a, b, title_a, title_b, table_markdown)
+    return path
+
+
+def _comparison_log(part: Path, a, b, title_a: str, title_b: str, table_markdown: str) -> None:
     rec = rr.RecordingStream(APPLICATION, recording_id=f"compare-{title_a}-{title_b}")
     groups = [g for g in ("depth", "pitch", "planes", "rudder", "heading", "speed", "exposure")
               if any(np.any(np.isfinite(r[PLOTS[g][1][0].signal])) for r in (a, b))]
-    rec.save(str(path), default_blueprint=comparison_blueprint(groups, title_a, title_b))
+    rec.save(str(part), default_blueprint=comparison_blueprint(groups, title_a, title_b))
     for run, tag, colour, alt in ((a, "A", BLUE, TEAL), (b, "B", ORANGE, PINK)):
         times = _times(run.t)
         title = title_a if tag == "A" else title_b
@@ -674,7 +687,6 @@ def write_comparison(a, b, path: str | Path, title_a: str, title_b: str, table_m
                                       media_type=rr.MediaType.MARKDOWN), static=True)
     rec.flush()
     rec.disconnect()
-    return path
 
 
 def comparison_blueprint(groups, title_a: str, title_b: str) -> rrb.Blueprint:

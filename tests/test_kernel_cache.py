@@ -197,3 +197,89 @@ def test_a_kernel_file_is_one_that_imports_numba():
     assert not kernel_cache._uses_numba(b"# numba compiles this\nx = 'numba'\n")
     assert not kernel_cache._uses_numba(b"from .numba_helpers import f\n")
     assert not kernel_cache._uses_numba(b"from . import kernel_cache  # numba's cache folder first\n")
+
+
+def _ast_closure(roots) -> set[str]:
+    """The same closure as source_digest's, found by parsing (ast): the check of its regexes."""
+    import ast
+
+    texts = {}
+    for root in roots:
+        for path in root.rglob("*.py"):
+            if "__pycache__" not in path.parts:
+                texts[path.relative_to(root.parent).as_posix()] = path.read_text()
+    modules = {kernel_cache._module_name(r): r for r in texts}
+    trees = {r: ast.parse(t) for r, t in texts.items()}
+
+    def imports(relative):
+        module = kernel_cache._module_name(relative)
+        package = module if relative.endswith("/__init__.py") else module.rpartition(".")[0]
+        for node in ast.walk(trees[relative]):
+            if isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    parts = package.split(".")
+                    prefix = ".".join(parts[:len(parts) - (node.level - 1)])
+                    base = f"{prefix}.{base}" if base else prefix
+                subs = [f"{base}.{a.name}" for a in node.names]
+                yield from (m for m in subs if m in modules)
+                if any(m not in modules for m in subs):
+                    yield base
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    parts = a.name.split(".")
+                    yield from (".".join(parts[:n]) for n in range(2, len(parts) + 1))
+
+    def uses_numba(relative):
+        return any(isinstance(n, ast.Import) and any(a.name.split(".")[0] == "numba" for a in n.names)
+                   or isinstance(n, ast.ImportFrom) and n.level == 0 and (n.module or "").split(".")[0] == "numba"
+                   for n in ast.walk(trees[relative]))
+
+    todo = [r for r in texts if uses_numba(r)]
+    used = set(todo)
+    while todo:
+        for name in imports(todo.pop()):
+            dep = modules.get(name)
+            if dep and dep not in used:
+                used.add(dep)
+                todo.append(dep)
+    return used
+
+
+def _regex_closure(roots) -> set[str]:
+    return set(kernel_cache.kernel_sources(roots))
+
+
+def test_the_digests_regexes_find_what_parsing_finds_in_this_tree():
+    here = kernel_cache.Path(kernel_cache.__file__).parent
+    roots = [here, here.parent / "controllers"]
+    closure = _ast_closure(roots)
+    assert {"subsim_ctrl/layout.py", "subsim_ctrl/simulation/result.py", "subsim_ctrl/simulation/step.py"} <= closure
+    assert _regex_closure(roots) == closure
+
+
+@pytest.mark.parametrize("kernel", [
+    "import numba\nfrom ... import m1\n",
+    "import numba\nfrom ...a import b\n",
+    "import numba\nimport subsim_ctrl.a.b as c\n",
+    "import numba\ndef f():\n    from ...a.c import d\n",
+    "import numpy as np, numba\nfrom ... import m1\n",
+    "import numba\nfrom ... import m1; from ... import m2\n",
+    "import numba\nfrom ... import m1, \\\n    m2\n",
+    "import numba\nfrom ... import (m1,  # the first\n    m2)\n",
+    "import numba\nimport os, \\\n    subsim_ctrl.m3\n",
+    "import numba\nfrom ...import m1\n",
+    "import numba\n'''values from the import (see below'''\nfrom ... import m1\nx = 1  # )\n",
+    "x = 1; from numba import njit\nfrom ...a.b import X\n",
+], ids=range(12))
+def test_the_digests_regexes_find_what_parsing_finds_in_import_forms(tmp_path, kernel):
+    pkg = tmp_path / "subsim_ctrl"
+    files = {"__init__.py": "", "a/__init__.py": "", "a/b.py": "X = 1\n", "a/c/__init__.py": "", "a/c/d.py": "Y = 1\n",
+             "m1.py": "", "m2.py": "", "m3.py": "", "sub/__init__.py": "", "sub/deep/__init__.py": "",
+             "sub/deep/k.py": kernel}
+    for name, text in files.items():
+        (pkg / name).parent.mkdir(parents=True, exist_ok=True)
+        (pkg / name).write_text(text)
+    closure = _ast_closure([pkg])
+    assert len(closure) >= 2                               # the kernel file and what it imports
+    assert _regex_closure([pkg]) == closure

@@ -29,18 +29,25 @@ DURATION = 30.0
 
 #: Runs the periscope-depth case and writes its log with a LogWriter, in a fresh process.
 #: argv: what to do first ("none"; "sigint", "kill" or "stop" the child; "unpicklable": put a
-#: function in the run's metadata; "interrupt": Ctrl-C that many ms into the write), the .rrd
-#: path, the run's duration [s] and, for "interrupt", the delay [ms].
+#: function in the run's metadata; "closed": close fds 1 and 2 first; "interrupt": Ctrl-C once
+#: the child's partial file is there; "interrupt-here": the same, the log written in this
+#: process), the .rrd path and the run's duration [s].
 SCRIPT = """
-import json, os, signal, sys
+import json, os, signal, sys, threading, time
 from controllers.for_scenario import design_for
 from subsim_ctrl import build_model, load_boat
 from subsim_ctrl import log_writer
 from subsim_ctrl.log_writer import LogWriter, fork_problem
+from subsim_ctrl.outputs import partial_path
 from subsim_ctrl.simulation.scenario import load_scenario
 from subsim_ctrl.simulation.simulator import seaway_for, simulate
 
 before, out, duration = sys.argv[1], sys.argv[2], float(sys.argv[3])
+report = 1
+if before == "closed":                    # as `>&- 2>&-`: the pipes must not take fds 1 and 2
+    report = os.dup(1)
+    os.close(1)
+    os.close(2)
 facts = {"problem": fork_problem()}
 
 
@@ -48,7 +55,7 @@ def ctrl_c(*_):
     raise KeyboardInterrupt
 
 
-with LogWriter() as logs:
+with LogWriter(background=before != "interrupt-here") as logs:
     child = facts["child"] = logs.pid
     s = load_scenario("periscope-depth").replace(duration=duration)
     model = build_model(load_boat(s.boat))
@@ -62,12 +69,16 @@ with LogWriter() as logs:
         log_writer.REPLY_S = 1.0
     elif before == "unpicklable":
         result.metadata["note"] = lambda: "a function does not pickle"
-    elif before == "interrupt":
-        signal.signal(signal.SIGALRM, ctrl_c)
-        signal.setitimer(signal.ITIMER_REAL, float(sys.argv[4]) / 1000)
+    elif before.startswith("interrupt"):  # Ctrl-C once the partial file is there
+        part = partial_path(os.path.realpath(out), child or os.getpid())
+        def watch():
+            while not part.exists():
+                time.sleep(0.0005)
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Thread(target=watch, daemon=True).start()
     try:
         facts["path"] = str(logs.write(result, out, seaway_for(s)))
-        signal.setitimer(signal.ITIMER_REAL, 0)
+        time.sleep(0.5)                   # a Ctrl-C on its way arrives here: not a pass
     except KeyboardInterrupt:
         facts["interrupted"] = True
     except Exception as exc:
@@ -75,11 +86,11 @@ with LogWriter() as logs:
     facts["child_after_write"] = logs.pid
     facts["rerun_here"] = "rerun" in sys.modules
 try:
-    os.waitpid(child, os.WNOHANG)
+    os.waitpid(child if child else -1, os.WNOHANG)
     facts["reaped"] = False
 except ChildProcessError:
     facts["reaped"] = True
-print(json.dumps(facts))
+os.write(report, (json.dumps(facts) + "\\n").encode())
 """
 
 #: The child is forked on Linux with two cores or more (fork_problem in a fresh process).
@@ -151,19 +162,26 @@ def test_a_child_that_stalls_is_given_up_and_the_log_written_here(reference, tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bg.rrd"]
 
 
-@needs_fork
-@pytest.mark.parametrize("delay_ms", [20, 45, 70])
-def test_ctrl_c_in_the_write_leaves_the_earlier_log_or_the_new_one_never_a_part(reference, tmp_path, delay_ms):
-    """A 600 s run's log (about 2 MB, some 50 ms for the child to write) interrupted at three
-    moments: the path holds the earlier log (a 30 s run) or the new one, whole, and no partial
-    file is left. (The new one can be there after an interrupt: the child renamed it into place
-    just before its reply was read.)"""
+@pytest.mark.parametrize("where", ["interrupt", "interrupt-here"])
+def test_ctrl_c_while_the_log_is_written_leaves_the_earlier_log_and_no_partial_file(reference, tmp_path, where):
+    """Ctrl-C while a 600 s run's log is being written (the partial file is there), by the child
+    or by the run's process: the earlier log (a 30 s run) is still at the path, whole, and the
+    partial file is gone."""
+    if where == "interrupt" and (not sys.platform.startswith("linux") or len(os.sched_getaffinity(0)) < 2):
+        pytest.skip("the background writer forks on Linux with 2 cores or more")
     out = tmp_path / "pd.rrd"
     out.write_bytes(Path(reference).read_bytes())
-    facts = fresh("interrupt", out, 600.0, delay_ms)
-    assert facts["reaped"] and "error" not in facts
+    facts = fresh(where, out, 600.0)
+    assert facts.get("interrupted") and facts["reaped"] and "error" not in facts
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pd.rrd"]
-    assert read_run(out).t[-1] in ((DURATION, 600.0) if facts.get("interrupted") else (600.0,))
+    assert read_run(out).t[-1] == DURATION
+
+
+@needs_fork
+def test_with_the_standard_streams_closed_the_child_still_writes(reference, tmp_path):
+    facts = fresh("closed", tmp_path / "bg.rrd")
+    assert facts["child"] and facts["child_after_write"] == facts["child"] and not facts["rerun_here"]
+    assert logged(facts["path"]) == logged(reference)
 
 
 @needs_fork
