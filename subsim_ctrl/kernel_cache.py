@@ -81,8 +81,8 @@ def _imported_modules(relative: str, text: bytes, modules) -> set[str]:
     """The modules (of ``modules``, the names of these packages' modules) whose values file
     ``relative`` (its path from the packages' folder) can read: for ``from m import n``, ``m.n``
     if it is a module, else ``m`` (n is m's); for ``import a.b.c``, a.b and a.b.c (its code may
-    read either; not the top package a, whose __init__ brings in everything). A package's __init__ that ``from .pkg import mod`` runs on the
-    way is not one: nothing of it is named."""
+    read either; not the top package a, whose __init__ brings in everything). A package's
+    __init__ that ``from .pkg import mod`` runs on the way is not one: nothing of it is named."""
     module = _module_name(relative)
     package = module if relative.endswith("/__init__.py") else module.rpartition(".")[0]
     found = set()

@@ -41,7 +41,7 @@ import weakref
 from pathlib import Path
 
 from .log_content import log_content
-from .outputs import partial_path
+from .outputs import partial_path, remove_quietly
 
 #: Seconds the child may take to write a log: this, plus REPLY_S_PER_MB per MB of the job
 #: (about 2 MB for the 600 s periscope-depth run, written in 0.05 s).
@@ -55,11 +55,7 @@ _LIVE: "weakref.WeakSet[LogWriter]" = weakref.WeakSet()
 
 def _close_inherited() -> None:
     for writer in list(_LIVE):
-        for fd in (writer._jobs, writer._replies):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        writer._close_pipes()
         writer.pid = None
 
 
@@ -216,11 +212,7 @@ class LogWriter:
         if self.pid is None:
             return
         _LIVE.discard(self)
-        for fd in (self._jobs, self._replies):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        self._close_pipes()
         try:
             os.kill(self.pid, signal.SIGKILL)
         except ProcessLookupError:
@@ -230,12 +222,16 @@ class LogWriter:
         except ChildProcessError:
             pass
         if self._pending is not None:
-            try:
-                self._pending.unlink(missing_ok=True)
-            except OSError:                  # e.g. its folder is a file: nothing was made
-                pass
+            remove_quietly(self._pending)
             self._pending = None
         self.pid = None
+
+    def _close_pipes(self) -> None:
+        for fd in (self._jobs, self._replies):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
 
     def __enter__(self) -> "LogWriter":
         return self

@@ -103,8 +103,13 @@ def written_whole(path: str | Path) -> Iterator[Path]:
             os.chmod(part, stat.S_IMODE(target.stat().st_mode))
         os.replace(part, target)
     except BaseException:
-        try:
-            part.unlink(missing_ok=True)
-        except OSError:
-            pass
+        remove_quietly(part)
         raise
+
+
+def remove_quietly(path: Path) -> None:
+    """Remove a partial file if it is there (its folder may not be one: nothing was made)."""
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:
+        pass

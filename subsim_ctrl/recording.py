@@ -527,7 +527,6 @@ def write_run(result: RunResult, path: str | Path, seaway=None, layout=None, rep
 
     ``seaway`` (the run's) gives the sea-surface frames; ``report`` (markdown), if given, is
     added to the log's report below the metrics table."""
-    path = check_writable(path)
     return write_content(log_content(result, seaway, report), path, layout)
 
 
